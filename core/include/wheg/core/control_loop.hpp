@@ -1,0 +1,61 @@
+#pragma once
+// The fixed-rate cycle read -> update -> write -> advance that every driver (server,
+// scenario runner, hardware bridge) runs. It owns no threads and no clock: the caller
+// decides when to call tick(), so the same loop runs faster than real time or paced.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <wheg/core/backend.hpp>
+#include <wheg/core/controller.hpp>
+
+namespace wheg {
+
+// Why the loop stopped the robot.
+struct LoopFault {
+  double t_s = 0.0;
+  std::string source;  // "backend.read", "controller.update", ...
+  std::string message;
+};
+
+// Everything a tick produced; copied out for telemetry, recording and metrics.
+struct TickRecord {
+  std::uint64_t seq = 0;
+  RobotState state{};
+  DriveCommand command{};
+  HubTargets targets{};
+};
+
+class ControlLoop {
+ public:
+  // Both references must outlive the loop.
+  ControlLoop(Backend& backend, Controller& controller, double period_s);
+
+  double period_s() const { return period_s_; }
+  bool faulted() const { return fault_.has_value(); }
+  const std::optional<LoopFault>& fault() const { return fault_; }
+  const TickRecord& last() const { return last_; }
+
+  // configure + activate the backend, then reset the controller from the measured state.
+  Status start(std::uint64_t seed);
+
+  // One cycle. On any failure the backend is stopped, the fault is kept, and every later
+  // tick returns the same error until start() is called again.
+  Status tick(const DriveCommand& command);
+
+  void stop() noexcept { backend_.stop(); }
+
+ private:
+  Status fail(std::string source, const Error& error);
+
+  Backend& backend_;
+  Controller& controller_;
+  double period_s_;
+  std::uint64_t seq_ = 0;
+  TickRecord last_{};
+  std::optional<LoopFault> fault_;
+};
+
+}  // namespace wheg

@@ -1,0 +1,1 @@
+wheg_test(core_tests SOURCES control_loop_test.cpp expected_test.cpp DEPS wheg::core)
