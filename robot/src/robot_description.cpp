@@ -4,6 +4,7 @@
 #include <numbers>
 #include <sstream>
 
+#include <wheg/robot/four_bar.hpp>
 #include <wheg/robot/json_reader.hpp>
 #include <wheg/robot/robot_description.hpp>
 
@@ -28,6 +29,10 @@ FourBar read_four_bar(JsonReader r) {
   if (fb.DC_m >= fb.DA_m) r.fail("DC_m", "must be < DA_m (inner hub inside the outer hub)");
   if (fb.CB_m + fb.DC_m < fb.DA_m - fb.AB_m) {
     r.fail("CB_m", "must be >= DA_m - AB_m - DC_m, or the linkage cannot close");
+  }
+  if (r.ok()) {
+    // Lengths that pass one by one can still fail to close or fold the wrong way.
+    if (auto s = kin::validate_four_bar(fb); !s) r.fail("CB_m", s.error().message);
   }
   return fb;
 }

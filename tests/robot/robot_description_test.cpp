@@ -113,6 +113,12 @@ const Malformed kMalformed[] = {
      "wheels[0].four_bar.alpha_AB_deg", "(0, 180)"},
     {"pivot beyond tip", [](nlohmann::json& j) { j["wheels"][0]["four_bar"]["AB_m"] = 0.07; },
      "wheels[0].four_bar.AB_m", "< AP_m"},
+    {"linkage that cannot close",
+     [](nlohmann::json& j) {
+       j["wheels"][1]["four_bar"]["CB_m"] = 0.09;
+       j["wheels"][1]["four_bar"]["DC_m"] = 0.01;
+     },
+     "wheels[1].four_bar.CB_m", "linkage"},
     {"wheels not an array", [](nlohmann::json& j) { j["wheels"] = 4; }, "wheels", "array"},
 };
 

@@ -17,6 +17,7 @@ struct HeightRange {
 
 // Heights for which the whole stance stays in the working range: the tip straight below
 // needs reach h - r_tip >= reach_min, the stance ends need (h - r_tip) / cos(pi/N) <= reach_max.
+// Table V, N = 5: [0.045233, 0.110966] m. Empty (min > max) for N < 3.
 HeightRange height_range(const FourBar& fb, int n_arcs);
 
 struct HeightExtension {
@@ -27,8 +28,13 @@ struct HeightExtension {
   double amplitude_rad = 0.0;                // R = X - offset_below
 };
 
-// No allocation: controllers call it inside update() when h changes.
-// Error (naming the valid height range) when h is outside height_range().
+// Sign of R: the offset e = phi_I - phi_O FALLS as the tip moves out (see four_bar.hpp), so
+// X < offset_below and R < 0 (Table V, h = 0.10 m: X = 0.5480, offset_below = 0.8675,
+// R = -0.3195 rad). Over a stance the offset runs from X up to offset_below (tip straight
+// below) and back down to X: X + |R| at minimum extension, X at maximum extension.
+// No allocation, closed form (well under a microsecond): controllers call it inside update()
+// when h changes. Error (naming the valid height range) when h is outside height_range() or
+// N < 3.
 Expected<HeightExtension> extension_for_height(const FourBar& fb, int n_arcs, double h_m);
 
 struct OffsetSample {
@@ -37,7 +43,9 @@ struct OffsetSample {
   HubAngles hubs{};
 };
 
-// The U-shaped offset trajectory of Fig. 3(d), `count` >= 2 samples across the stance.
+// The offset trajectory of Fig. 3(d), `count` >= 2 samples evenly spaced in tip angle from
+// -pi/N to +pi/N (both ends included). With e = phi_I - phi_O its U opens downwards: the
+// maximum is offset_below at tip angle 0, the ends are X. Allocates (not for update()).
 Expected<std::vector<OffsetSample>> offset_trajectory(const FourBar& fb, int n_arcs, double h_m,
                                                       int count);
 

@@ -15,7 +15,11 @@ struct HubTorques {
   double link_tension_n = 0.0;  // F_L along B->C, positive pulling
 };
 
-// At the four-bar's own hubs (outer hub and inner hub or planet carrier).
+// At the four-bar's own hubs (outer hub and inner hub or planet carrier). The arc's moment
+// balance about A is AB x (F_L l) + AP x F_P = 0 (the paper's sign is wrong). Equal to the
+// virtual work of F_P: tau = F_P . dP/dphi with the other hub held. Error when the tip is
+// outside the working range or at the dead point (reach_min: AB and the link aligned, F_L
+// unbounded).
 Expected<HubTorques> hub_torques(const FourBar& fb, Vec2 tip_m, Vec2 force_n);
 
 // Through the planetary stage: carrier torque splits N_R/(N_R+N_S) onto the ring (outer

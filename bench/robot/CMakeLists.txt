@@ -1,0 +1,1 @@
+wheg_bench(robot_bench SOURCES kinematics_bench.cpp DEPS wheg::robot)
