@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -134,7 +135,13 @@ TEST_P(MalformedRobot, NamesThePathAndTheRange) {
       << robot.error().describe();
 }
 
-INSTANTIATE_TEST_SUITE_P(All, MalformedRobot, ::testing::ValuesIn(kMalformed));
+std::string case_name(const ::testing::TestParamInfo<Malformed>& info) {
+  std::string name;
+  for (const char* c = info.param.label; *c != '\0'; ++c) name += std::isalnum(*c) ? *c : '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(All, MalformedRobot, ::testing::ValuesIn(kMalformed), case_name);
 
 TEST(RobotDescription, NotJsonAtAll) {
   auto robot = parse_robot_description("{\"name\": ");
