@@ -1,0 +1,2 @@
+wheg_bench(controllers_bench SOURCES controllers_bench.cpp
+           DEPS wheg::controller_host wheg::robot wheg::core)

@@ -1,0 +1,29 @@
+#pragma once
+// Internal: an opened plugin library. Shared by the registry and the controllers made from
+// it, so the code stays mapped while any instance lives.
+
+#include <wheg/controller_api.h>
+#include <wheg/controllers/host.hpp>
+
+namespace wheg::controllers {
+
+class PluginLibrary {
+ public:
+  PluginLibrary() = default;
+  PluginLibrary(const PluginLibrary&) = delete;
+  PluginLibrary& operator=(const PluginLibrary&) = delete;
+  ~PluginLibrary();
+
+  const wheg_controller_plugin& table() const { return *table_; }
+  const PluginInfo& info() const { return info_; }
+
+ private:
+  friend Expected<std::shared_ptr<const PluginLibrary>> load_plugin(
+      const std::filesystem::path& file);
+
+  void* handle_ = nullptr;
+  const wheg_controller_plugin* table_ = nullptr;
+  PluginInfo info_;
+};
+
+}  // namespace wheg::controllers
