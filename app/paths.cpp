@@ -7,9 +7,19 @@ namespace wheg::app {
 
 Paths discover_paths(const char* /*argv0*/) {
   Paths paths;
+  // An installed binary finds its plugins next to it (<prefix>/lib/wheg/plugins).
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const auto installed =
+      ec ? std::filesystem::path() : exe.parent_path().parent_path() / "lib" / "wheg" / "plugins";
   const char* asset_env = std::getenv("WHEG_ASSET_DIR");
   paths.asset_dir = asset_env != nullptr && *asset_env != '\0' ? asset_env : WHEG_ASSET_DIR;
-  paths.plugin_dirs.emplace_back(WHEG_PLUGIN_DIR);
+  // The build's own plugins while the build folder exists, else the installed ones.
+  if (std::filesystem::is_directory(WHEG_PLUGIN_DIR, ec) || installed.empty()) {
+    paths.plugin_dirs.emplace_back(WHEG_PLUGIN_DIR);
+  } else {
+    paths.plugin_dirs.push_back(installed);
+  }
   if (const char* env = std::getenv("WHEG_PLUGIN_PATH"); env != nullptr) {
     std::string_view rest(env);
     while (!rest.empty()) {
