@@ -25,6 +25,15 @@ Status ControlLoop::start(std::uint64_t seed) {
   return {};
 }
 
+Status ControlLoop::resume(std::uint64_t seed) {
+  fault_.reset();
+  RobotState state;
+  if (auto s = backend_.read(state); !s) return fail("backend.read", s.error());
+  if (auto s = controller_.reset(seed, state); !s) return fail("controller.reset", s.error());
+  last_ = TickRecord{seq_, state, last_.command, last_.targets};
+  return {};
+}
+
 Status ControlLoop::tick(const DriveCommand& command) {
   if (fault_) return Error{fault_->source + ": " + fault_->message, {}};
 

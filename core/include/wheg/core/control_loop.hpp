@@ -41,6 +41,10 @@ class ControlLoop {
   // configure + activate the backend, then reset the controller from the measured state.
   Status start(std::uint64_t seed);
 
+  // Resets the controller from the measured state of a backend that is already active
+  // (a controller switch mid-run): the backend's lifecycle is left alone.
+  Status resume(std::uint64_t seed);
+
   // One cycle. On any failure the backend is stopped, the fault is kept, and every later
   // tick returns the same error until start() is called again.
   Status tick(const DriveCommand& command);
