@@ -19,7 +19,8 @@ add_executable(wheg ${app_support} ${command_sources})
 target_include_directories(wheg PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}"
                                         "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_compile_definitions(wheg PRIVATE WHEG_ASSET_DIR="${WHEG_ASSET_DIR}"
-                                        WHEG_PLUGIN_DIR="${WHEG_PLUGIN_DIR}")
+                                        WHEG_PLUGIN_DIR="${WHEG_PLUGIN_DIR}"
+                                        WHEG_WEB_ROOT="${CMAKE_SOURCE_DIR}/web/dist")
 # app/ is the only place that wires concrete types together: it links whatever exists.
 foreach(lib core robot controller_host engine hardware net)
   if(TARGET ${lib})

@@ -1,0 +1,14 @@
+# HTTP static files and the wheg.v1 websocket API. Beast is header-only and heavy: it is
+# included by src/server.cpp alone; the protocol files use nlohmann-json only.
+find_package(Boost 1.74 REQUIRED)
+
+wheg_library(net
+  SOURCES src/protocol_parse.cpp src/protocol_encode.cpp src/dispatcher.cpp
+          src/static_files.cpp src/server.cpp
+  PUBLIC_DEPS wheg::core
+  DEPS Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
+
+# Under ThreadSanitizer GCC 12 warns (-Wtsan) that Asio's std::atomic_thread_fence is not
+# instrumented; the warning is about Asio's code, reported in a libstdc++ header.
+set_source_files_properties(src/server.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-Wno-tsan>")

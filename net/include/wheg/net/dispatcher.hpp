@@ -1,0 +1,65 @@
+#pragma once
+// What each op does to the session, and who may do it: control arbitration (one client at a
+// time holds control), the checks that need the session's limits and schemas, and the reply
+// text. No sockets: the server feeds it parsed messages, tests call it directly.
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <wheg/core/session.hpp>
+#include <wheg/net/protocol.hpp>
+
+namespace wheg::net {
+
+// Telemetry a client asked for; owned by its connection.
+struct Subscriptions {
+  std::array<double, kStreamCount> rate_hz{};  // 0: not subscribed
+  bool has(Stream stream) const { return rate_hz[static_cast<std::size_t>(stream)] > 0.0; }
+};
+
+class Dispatcher {
+ public:
+  // `token`: when not empty, taking control needs it. `session` must outlive this.
+  Dispatcher(Session& session, std::string token);
+
+  // Ops that may block until the loop applies them: the server runs these on a worker
+  // thread, never on an I/O thread, and calls handle() with subs == nullptr.
+  static bool needs_worker(const Request& request);
+
+  // One well-formed request from client `client_id` (any thread; thread-safe). `subs` is the
+  // client's subscription state, changed by subscribe and unsubscribe. Returns the reply.
+  // Never throws: a throwing session becomes an "internal" error reply.
+  std::string handle(std::uint64_t client_id, const Parsed& parsed, Subscriptions* subs,
+                     SteadyTime now);
+
+  // The client left. If it held control, control is free again and the robot is stopped.
+  void disconnected(std::uint64_t client_id, SteadyTime now);
+
+  std::optional<std::uint64_t> control_holder() const;
+  bool token_required() const { return !token_.empty(); }
+
+ private:
+  std::string hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op,
+                    SteadyTime now);
+  std::string drive(const Parsed& parsed, const DriveOp& op, SteadyTime now);
+  std::string get(const Parsed& parsed, const GetOp& op);
+  std::string execute(std::uint64_t client_id, const Parsed& parsed, Subscriptions* subs,
+                      SteadyTime now);
+  // Stop the robot and announce the change; called with mutex_ released.
+  void release_effects(std::uint64_t client_id, const std::string& label, SteadyTime now);
+  std::string label(std::uint64_t client_id) const;  // with mutex_ held
+
+  Session& session_;
+  const std::string token_;
+  mutable std::mutex mutex_;
+  std::optional<std::uint64_t> holder_;
+  std::map<std::uint64_t, std::string> names_;
+  // The command last sent to the session: h and mode carry over to drives that omit them.
+  std::optional<DriveCommand> last_command_;
+};
+
+}  // namespace wheg::net

@@ -1,0 +1,86 @@
+#pragma once
+// HTTP static files and the wheg.v1 websocket API on one port, in front of a Session.
+// Boost.Beast stays inside net/src/server.cpp: including this header costs nothing.
+//
+// Threads: `io_threads` run all sockets (one strand per connection); one worker thread runs
+// the session calls that may block (scene, controller, sim, spawn, remove, record, get of
+// anything but status); a timer fans the session's snapshots and events out to subscribers.
+// Nothing here runs on, or waits for, the session's loop thread.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <wheg/core/expected.hpp>
+#include <wheg/core/session.hpp>
+
+namespace wheg::net {
+
+struct ServerConfig {
+  std::string bind_address = "127.0.0.1";  // numeric IPv4 or IPv6 address
+  std::uint16_t port = 8080;               // 0: any free port, see Server::start()
+  std::filesystem::path web_root;          // static files; empty: every file is a 404
+  std::string token;                       // not empty: needed to take control
+  unsigned io_threads = 2;
+
+  std::size_t max_clients = 64;       // websocket clients; more get HTTP 503
+  std::size_t max_connections = 256;  // every TCP connection; more are closed at once
+  // Per client send queue. Telemetry frames never pile up (a newer frame of a stream
+  // replaces one still waiting); replies and events do, up to these limits, and then the
+  // client is disconnected.
+  std::size_t max_queue_frames = 512;
+  std::size_t max_queue_bytes = std::size_t{8} << 20;
+  // A client whose socket takes no data for this long is disconnected.
+  std::chrono::milliseconds write_stall_timeout{3000};
+  std::chrono::milliseconds pump_period{5};  // telemetry fan-out check
+  std::chrono::milliseconds http_timeout{30000};
+  std::chrono::milliseconds handshake_timeout{10000};
+  std::chrono::milliseconds close_timeout{1000};  // stop(): time given to close handshakes
+  std::size_t max_pending_worker_ops = 64;        // more get a "busy" error
+  int socket_send_buffer_bytes = 0;               // 0: the system's default (tests shrink it)
+
+  // Called from I/O threads for notable happenings (bind, disconnects); may be empty.
+  std::function<void(std::string_view)> log;
+};
+
+struct ServerStats {
+  std::uint64_t connections = 0;    // TCP connections accepted
+  std::uint64_t clients = 0;        // websocket clients now
+  std::uint64_t clients_total = 0;  // websocket clients ever
+  std::uint64_t http_requests = 0;
+  std::uint64_t messages_in = 0;        // websocket messages read
+  std::uint64_t frames_out = 0;         // websocket messages written
+  std::uint64_t telemetry_dropped = 0;  // replaced before they were sent
+  std::uint64_t slow_disconnects = 0;   // clients dropped for not reading
+};
+
+class Server {
+ public:
+  // `session` must outlive the server (stop() before destroying the session).
+  Server(Session& session, ServerConfig config);
+  ~Server();  // stop()
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  // Binds, listens and starts the threads. Returns the bound port (useful with port 0), or
+  // an error naming "bind" when the address is bad or taken. Call once.
+  Expected<std::uint16_t> start();
+
+  // Sends every client a close frame (going away), waits up to close_timeout for the
+  // handshakes, then stops and joins the threads. Idempotent; safe without start().
+  void stop();
+
+  std::uint16_t port() const;
+  ServerStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace wheg::net

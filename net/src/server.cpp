@@ -1,0 +1,880 @@
+// The sockets: a listener, an HTTP connection per TCP connection (static files, or the
+// upgrade to a websocket), a websocket connection per client, and a pump that fans the
+// session's snapshots and events out. The only translation unit that includes Beast.
+//
+// Each connection runs on its own strand. The pump runs on another strand and only posts to
+// the connections; the worker thread runs the session calls that may block and posts the
+// replies back. So a connection's state is only ever touched on its strand.
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+// GCC's -Wnull-dereference fires inside Asio's scheduler after inlining (a flow warning that
+// SYSTEM include paths do not silence); it is Asio's code, so it is silenced for Boost only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/asio/thread_pool.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#pragma GCC diagnostic pop
+
+#include <wheg/net/dispatcher.hpp>
+#include <wheg/net/protocol.hpp>
+#include <wheg/net/server.hpp>
+#include <wheg/net/static_files.hpp>
+
+namespace wheg::net {
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+using Text = std::shared_ptr<const std::string>;
+
+// Past kMaxMessageBytes a message is read and thrown away (the client gets a too_large reply
+// and stays connected); past this hard limit Beast fails the connection (close code 1009).
+constexpr std::uint64_t kHardMessageLimit = std::uint64_t{16} * kMaxMessageBytes;
+constexpr std::size_t kReadChunkBytes = 64 * 1024;
+constexpr std::size_t kTelemetrySlots = 3;  // state, controller, contacts
+constexpr auto kHousekeepingPeriod = std::chrono::milliseconds(100);
+constexpr auto kIdleTimeout = std::chrono::seconds(60);
+
+std::string_view view(beast::string_view text) {
+  return {text.data(), text.size()};
+}
+
+struct Counters {
+  std::atomic<std::uint64_t> connections{0};
+  std::atomic<std::uint64_t> clients_total{0};
+  std::atomic<std::uint64_t> http_requests{0};
+  std::atomic<std::uint64_t> messages_in{0};
+  std::atomic<std::uint64_t> frames_out{0};
+  std::atomic<std::uint64_t> telemetry_dropped{0};
+  std::atomic<std::uint64_t> slow_disconnects{0};
+};
+
+// One snapshot's telemetry frames, each encoded once, by the first connection that sends it.
+class TickFrames {
+ public:
+  explicit TickFrames(std::shared_ptr<const Snapshot> snapshot) : snapshot_(std::move(snapshot)) {}
+
+  std::uint64_t seq() const { return snapshot_->seq; }
+  const Snapshot* snapshot() const { return snapshot_.get(); }
+
+  const Text& frame(std::size_t slot) {
+    std::call_once(once_[slot], [&] {
+      switch (static_cast<Stream>(slot)) {
+        case Stream::state:
+          frames_[slot] = std::make_shared<const std::string>(encode_state(*snapshot_));
+          break;
+        case Stream::controller:
+          frames_[slot] = std::make_shared<const std::string>(encode_controller_frame(*snapshot_));
+          break;
+        default:
+          frames_[slot] = std::make_shared<const std::string>(encode_contacts_frame(*snapshot_));
+          break;
+      }
+    });
+    return frames_[slot];
+  }
+
+ private:
+  std::shared_ptr<const Snapshot> snapshot_;
+  std::array<std::once_flag, kTelemetrySlots> once_;
+  std::array<Text, kTelemetrySlots> frames_;
+};
+
+// What the pump hands every connection: the current tick (maybe unchanged) and new events.
+struct Pulse {
+  std::shared_ptr<TickFrames> tick;
+  std::shared_ptr<const std::vector<Text>> events;
+};
+
+class WsConnection;
+
+// Everything the connections share; owned by Server::Impl and outliving every connection.
+struct Shared {
+  Shared(Session& s, ServerConfig c, asio::thread_pool& w)
+      : session(s), config(std::move(c)), dispatcher(s, config.token), worker(w) {}
+
+  Session& session;
+  const ServerConfig config;
+  Dispatcher dispatcher;
+  asio::thread_pool& worker;
+  Counters counters;
+  std::atomic<bool> stopping{false};
+  std::atomic<std::size_t> open_connections{0};
+  std::atomic<std::size_t> open_websockets{0};
+  std::atomic<std::size_t> pending_worker_ops{0};
+  std::atomic<std::uint64_t> next_client_id{1};
+
+  std::mutex mutex;
+  std::map<std::uint64_t, std::weak_ptr<WsConnection>> clients;
+
+  void log(std::string_view text) const {
+    if (config.log) config.log(text);
+  }
+
+  void add(std::uint64_t id, const std::shared_ptr<WsConnection>& connection) {
+    const std::lock_guard lock(mutex);
+    clients[id] = connection;
+  }
+  void remove(std::uint64_t id) {
+    const std::lock_guard lock(mutex);
+    clients.erase(id);
+  }
+  std::size_t client_count() {
+    const std::lock_guard lock(mutex);
+    return clients.size();
+  }
+  std::vector<std::shared_ptr<WsConnection>> client_list() {
+    std::vector<std::shared_ptr<WsConnection>> out;
+    const std::lock_guard lock(mutex);
+    out.reserve(clients.size());
+    for (const auto& [id, weak] : clients) {
+      if (auto strong = weak.lock()) out.push_back(std::move(strong));
+    }
+    return out;
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+
+class WsConnection : public std::enable_shared_from_this<WsConnection> {
+ public:
+  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id)
+      : ws_(std::move(stream)), shared_(shared), id_(id) {
+    ++shared_.open_connections;
+    ++shared_.open_websockets;
+  }
+
+  ~WsConnection() {
+    finish();
+    --shared_.open_websockets;
+    --shared_.open_connections;
+  }
+
+  WsConnection(const WsConnection&) = delete;
+  WsConnection& operator=(const WsConnection&) = delete;
+
+  void run(http::request<http::string_body> request) {
+    request_ = std::move(request);
+    beast::get_lowest_layer(ws_).expires_never();  // the websocket's own timeouts from here
+    websocket::stream_base::timeout timeouts{};
+    timeouts.handshake_timeout = shared_.config.handshake_timeout;
+    timeouts.idle_timeout = kIdleTimeout;
+    timeouts.keep_alive_pings = true;
+    ws_.set_option(timeouts);
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& response) {
+      response.set(http::field::server, "wheg");
+      response.set(http::field::sec_websocket_protocol, std::string(kSubprotocol));
+    }));
+    ws_.read_message_max(kHardMessageLimit);
+    ws_.write_buffer_bytes(64 * 1024);
+    ws_.async_accept(request_,
+                     [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
+  }
+
+  // From the pump's strand.
+  void pulse(Pulse pulse) {
+    asio::post(ws_.get_executor(),
+               [self = shared_from_this(), pulse = std::move(pulse)] { self->on_pulse(pulse); });
+  }
+
+  // Any thread: send a close frame (going away) after the write in flight.
+  void close_gracefully() {
+    asio::post(ws_.get_executor(), [self = shared_from_this()] { self->start_close(); });
+  }
+
+  // Any thread: drop the TCP connection now.
+  void abort() {
+    asio::post(ws_.get_executor(), [self = shared_from_this()] { self->drop("server stopping"); });
+  }
+
+ private:
+  void on_accept(beast::error_code ec) {
+    if (ec) {
+      shared_.log("websocket handshake failed: " + ec.message());
+      return;
+    }
+    accepted_ = true;
+    ++shared_.counters.clients_total;
+    shared_.add(id_, shared_from_this());
+    registered_ = true;
+    if (shared_.stopping) {
+      start_close();
+    }
+    do_read();
+  }
+
+  void do_read() {
+    ws_.async_read_some(
+        buffer_, kReadChunkBytes,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec) {
+      // Peer closed, socket dropped, timeout, or a protocol violation Beast will not pass
+      // (invalid UTF-8 in a text frame, a frame past the hard limit): the connection ends.
+      finish();
+      return;
+    }
+    if (dead_) return;
+    if (discarding_) {
+      buffer_.clear();
+      if (ws_.is_message_done()) {
+        discarding_ = false;
+        reply_error(ErrorCode::too_large, "message");
+      }
+      do_read();
+      return;
+    }
+    if (buffer_.size() > kMaxMessageBytes) {
+      buffer_.clear();
+      if (ws_.is_message_done()) {
+        reply_error(ErrorCode::too_large, "message");
+      } else {
+        discarding_ = true;
+      }
+      do_read();
+      return;
+    }
+    if (!ws_.is_message_done()) {
+      do_read();
+      return;
+    }
+    ++shared_.counters.messages_in;
+    if (ws_.got_binary()) {
+      buffer_.clear();
+      reply_error(ErrorCode::binary_frame, "");
+    } else {
+      std::string text = beast::buffers_to_string(buffer_.data());
+      buffer_.clear();
+      handle_message(text);
+    }
+    do_read();
+  }
+
+  void reply_error(ErrorCode code, std::string field) {
+    std::string message =
+        code == ErrorCode::too_large
+            ? "messages are limited to " + std::to_string(kMaxMessageBytes) + " bytes"
+            : "wheg.v1 messages are JSON text frames";
+    enqueue(std::make_shared<const std::string>(
+                encode_error({}, {}, ProtocolError{code, std::move(message), std::move(field)})),
+            -1);
+  }
+
+  void handle_message(const std::string& text) {
+    Parsed parsed = parse_request(text);
+    const auto now = Clock::now();
+    if (parsed.ok() && Dispatcher::needs_worker(*parsed.request)) {
+      if (shared_.pending_worker_ops.load() >= shared_.config.max_pending_worker_ops) {
+        enqueue(std::make_shared<const std::string>(
+                    encode_error(parsed.id, parsed.op,
+                                 ProtocolError{ErrorCode::busy, "too many requests waiting", ""})),
+                -1);
+        return;
+      }
+      ++shared_.pending_worker_ops;
+      asio::post(shared_.worker, [self = shared_from_this(), parsed = std::move(parsed), now] {
+        auto reply = std::make_shared<const std::string>(
+            self->shared_.dispatcher.handle(self->id_, parsed, nullptr, now));
+        --self->shared_.pending_worker_ops;
+        asio::post(self->ws_.get_executor(), [self, reply] { self->enqueue(reply, -1); });
+      });
+      return;
+    }
+    auto reply =
+        std::make_shared<const std::string>(shared_.dispatcher.handle(id_, parsed, &subs_, now));
+    if (parsed.ok()) {
+      if (const auto* op = std::get_if<SubscribeOp>(&*parsed.request)) {
+        // First frame of a new subscription goes out with the next pulse.
+        for (const Stream s : op->streams) {
+          const auto slot = static_cast<std::size_t>(s);
+          if (slot < kTelemetrySlots) {
+            next_due_[slot] = now;
+            last_seq_[slot] = 0;
+          }
+        }
+      }
+    }
+    enqueue(std::move(reply), -1);
+  }
+
+  void on_pulse(const Pulse& pulse) {
+    if (dead_ || closing_ || !accepted_) return;
+    const auto now = Clock::now();
+    if (writing_ && now - write_started_ > shared_.config.write_stall_timeout) {
+      ++shared_.counters.slow_disconnects;
+      drop("not reading: no write progress for " +
+           std::to_string(shared_.config.write_stall_timeout.count()) + " ms");
+      return;
+    }
+    if (pulse.tick) {
+      for (std::size_t slot = 0; slot < kTelemetrySlots; ++slot) {
+        const double rate = subs_.rate_hz[slot];
+        if (rate <= 0.0 || pulse.tick->seq() == last_seq_[slot] || now < next_due_[slot]) {
+          continue;
+        }
+        last_seq_[slot] = pulse.tick->seq();
+        const auto period =
+            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
+        // Due times advance by the period (so the average rate is the one asked for) but
+        // never lag behind now (so a pause or a slow loop does not cause a burst later).
+        next_due_[slot] = std::max(next_due_[slot] + period, now);
+        enqueue(pulse.tick->frame(slot), static_cast<int>(slot));
+        if (dead_) return;
+      }
+    }
+    if (pulse.events && subs_.has(Stream::events)) {
+      for (const auto& frame : *pulse.events) {
+        enqueue(frame, -1);
+        if (dead_) return;
+      }
+    }
+  }
+
+  // slot: 0..2 for telemetry (a waiting frame of the same slot is replaced), -1 otherwise.
+  void enqueue(Text text, int slot) {
+    if (dead_ || closing_ || !text) return;
+    if (slot >= 0) {
+      const auto first = queue_.begin() + (writing_ ? 1 : 0);
+      const auto waiting =
+          std::find_if(first, queue_.end(), [&](const Out& o) { return o.slot == slot; });
+      if (waiting != queue_.end()) {
+        queued_bytes_ = queued_bytes_ - waiting->text->size() + text->size();
+        waiting->text = std::move(text);
+        ++shared_.counters.telemetry_dropped;
+        return;
+      }
+    }
+    queued_bytes_ += text->size();
+    queue_.push_back(Out{std::move(text), slot});
+    if (queue_.size() > shared_.config.max_queue_frames ||
+        queued_bytes_ > shared_.config.max_queue_bytes) {
+      ++shared_.counters.slow_disconnects;
+      drop("send queue over its limit");
+      return;
+    }
+    if (!writing_) do_write();
+  }
+
+  void do_write() {
+    writing_ = true;
+    write_started_ = Clock::now();
+    ws_.text(true);
+    ws_.async_write(
+        asio::buffer(*queue_.front().text),
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_write(ec); });
+  }
+
+  void on_write(beast::error_code ec) {
+    writing_ = false;
+    if (ec) {
+      drop("write failed: " + ec.message());
+      return;
+    }
+    ++shared_.counters.frames_out;
+    if (!queue_.empty()) {
+      queued_bytes_ -= queue_.front().text->size();
+      queue_.pop_front();
+    }
+    if (dead_) return;
+    if (closing_) {
+      send_close();
+      return;
+    }
+    if (!queue_.empty()) do_write();
+  }
+
+  void start_close() {
+    if (dead_ || closing_) return;
+    closing_ = true;
+    // Keep only the frame being written; a close frame follows it.
+    while (queue_.size() > (writing_ ? 1u : 0u)) {
+      queued_bytes_ -= queue_.back().text->size();
+      queue_.pop_back();
+    }
+    if (!accepted_) {
+      drop("closing before the handshake finished");
+      return;
+    }
+    if (!writing_) send_close();
+  }
+
+  void send_close() {
+    ws_.async_close(websocket::close_code::going_away,
+                    [self = shared_from_this()](beast::error_code ec) {
+                      // The pending read ends when the peer answers; if it cannot, drop it.
+                      if (ec) self->drop("close failed: " + ec.message());
+                    });
+  }
+
+  void drop(const std::string& reason) {
+    if (dead_) return;
+    dead_ = true;
+    shared_.log("client " + std::to_string(id_) + " dropped: " + reason);
+    queue_.clear();
+    queued_bytes_ = 0;
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
+    beast::get_lowest_layer(ws_).close();
+  }
+
+  // Once per connection, on its strand or from the destructor.
+  void finish() {
+    if (finished_) return;
+    finished_ = true;
+    if (!registered_) return;
+    shared_.remove(id_);
+    shared_.dispatcher.disconnected(id_, Clock::now());
+  }
+
+  struct Out {
+    Text text;
+    int slot = -1;
+  };
+
+  websocket::stream<beast::tcp_stream> ws_;
+  Shared& shared_;
+  const std::uint64_t id_;
+  http::request<http::string_body> request_;
+  beast::flat_buffer buffer_;
+  bool discarding_ = false;  // reading the rest of an oversized message
+
+  std::deque<Out> queue_;
+  std::size_t queued_bytes_ = 0;
+  bool writing_ = false;
+  Clock::time_point write_started_{};
+
+  bool accepted_ = false;
+  bool registered_ = false;
+  bool closing_ = false;
+  bool dead_ = false;
+  bool finished_ = false;
+
+  Subscriptions subs_;
+  std::array<Clock::time_point, kTelemetrySlots> next_due_{};
+  std::array<std::uint64_t, kTelemetrySlots> last_seq_{};
+};
+
+// ---------------------------------------------------------------------------------------
+
+class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
+ public:
+  HttpConnection(tcp::socket&& socket, Shared& shared)
+      : stream_(std::move(socket)), shared_(shared) {
+    ++shared_.open_connections;
+  }
+  ~HttpConnection() { --shared_.open_connections; }
+
+  HttpConnection(const HttpConnection&) = delete;
+  HttpConnection& operator=(const HttpConnection&) = delete;
+
+  void run() {
+    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->do_read(); });
+  }
+
+ private:
+  void do_read() {
+    parser_.emplace();
+    parser_->header_limit(16 * 1024);
+    parser_->body_limit(64 * 1024);
+    stream_.expires_after(shared_.config.http_timeout);
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec == http::error::end_of_stream) {
+      beast::error_code ignored;
+      stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+      return;
+    }
+    if (ec) return;  // timeout, reset, or a request past the limits: just close
+    ++shared_.counters.http_requests;
+    http::request<http::string_body> request = parser_->release();
+    if (websocket::is_upgrade(request)) {
+      upgrade(std::move(request));
+      return;
+    }
+    serve(request);
+  }
+
+  static bool offers_subprotocol(const http::request<http::string_body>& request) {
+    const std::string_view offered = view(request[http::field::sec_websocket_protocol]);
+    std::size_t start = 0;
+    while (start <= offered.size()) {
+      const auto end = std::min(offered.find(',', start), offered.size());
+      std::string_view token = offered.substr(start, end - start);
+      while (!token.empty() && (token.front() == ' ' || token.front() == '\t')) {
+        token.remove_prefix(1);
+      }
+      while (!token.empty() && (token.back() == ' ' || token.back() == '\t')) {
+        token.remove_suffix(1);
+      }
+      if (token == kSubprotocol) return true;
+      start = end + 1;
+    }
+    return false;
+  }
+
+  void upgrade(http::request<http::string_body>&& request) {
+    const std::string_view target = view(request.target());
+    const std::string_view path = target.substr(0, target.find('?'));
+    if (path != "/ws") {
+      respond(request, http::status::not_found, "no websocket endpoint here; use /ws\n");
+      return;
+    }
+    if (shared_.stopping) {
+      respond(request, http::status::service_unavailable, "server stopping\n");
+      return;
+    }
+    if (!offers_subprotocol(request)) {
+      respond(request, http::status::bad_request,
+              "websocket subprotocol " + std::string(kSubprotocol) + " required\n");
+      return;
+    }
+    if (shared_.open_websockets.load() >= shared_.config.max_clients) {
+      respond(request, http::status::service_unavailable, "too many clients\n");
+      return;
+    }
+    const std::uint64_t id = shared_.next_client_id++;
+    std::make_shared<WsConnection>(std::move(stream_), shared_, id)->run(std::move(request));
+  }
+
+  void serve(const http::request<http::string_body>& request) {
+    if (request.method() != http::verb::get && request.method() != http::verb::head) {
+      http::response<http::string_body> response{http::status::method_not_allowed,
+                                                 request.version()};
+      response.set(http::field::allow, "GET, HEAD");
+      finish_text(response, request, "only GET and HEAD\n");
+      send(std::move(response));
+      return;
+    }
+    if (shared_.config.web_root.empty()) {
+      respond(request, http::status::not_found, "no web root configured\n");
+      return;
+    }
+    const StaticLookup lookup =
+        resolve_static_path(shared_.config.web_root, view(request.target()));
+    switch (lookup.result) {
+      case StaticLookup::Result::bad_request:
+        respond(request, http::status::bad_request, lookup.reason + "\n");
+        return;
+      case StaticLookup::Result::forbidden:
+        respond(request, http::status::forbidden, lookup.reason + "\n");
+        return;
+      case StaticLookup::Result::not_found:
+        respond(request, http::status::not_found, "not found\n");
+        return;
+      case StaticLookup::Result::found:
+        break;
+    }
+    beast::error_code ec;
+    http::file_body::value_type body;
+    body.open(lookup.file.c_str(), beast::file_mode::scan, ec);
+    if (ec) {
+      respond(request, http::status::not_found, "not found\n");
+      return;
+    }
+    const auto size = body.size();
+    const auto type = mime_type(lookup.file.filename().string());
+    if (request.method() == http::verb::head) {
+      http::response<http::empty_body> response{http::status::ok, request.version()};
+      set_common(response, request, type);
+      response.content_length(size);
+      send(std::move(response));
+      return;
+    }
+    http::response<http::file_body> response{std::piecewise_construct,
+                                             std::make_tuple(std::move(body)),
+                                             std::make_tuple(http::status::ok, request.version())};
+    set_common(response, request, type);
+    response.content_length(size);
+    send(std::move(response));
+  }
+
+  template <typename Body>
+  static void set_common(http::response<Body>& response,
+                         const http::request<http::string_body>& request, std::string_view type) {
+    response.set(http::field::server, "wheg");
+    response.set(http::field::content_type, beast::string_view(type.data(), type.size()));
+    response.set(http::field::cache_control, "no-cache");
+    response.set("X-Content-Type-Options", "nosniff");
+    response.keep_alive(request.keep_alive());
+  }
+
+  static void finish_text(http::response<http::string_body>& response,
+                          const http::request<http::string_body>& request, std::string text) {
+    set_common(response, request, "text/plain; charset=utf-8");
+    response.body() = std::move(text);
+    response.prepare_payload();
+  }
+
+  void respond(const http::request<http::string_body>& request, http::status status,
+               std::string text) {
+    http::response<http::string_body> response{status, request.version()};
+    finish_text(response, request, std::move(text));
+    send(std::move(response));
+  }
+
+  template <typename Body>
+  void send(http::response<Body>&& response) {
+    auto message = std::make_shared<http::response<Body>>(std::move(response));
+    response_ = message;
+    http::async_write(stream_, *message,
+                      [self = shared_from_this(), close = message->need_eof()](
+                          beast::error_code ec, std::size_t) { self->on_write(close, ec); });
+  }
+
+  void on_write(bool close, beast::error_code ec) {
+    response_.reset();
+    if (ec) return;
+    if (close || shared_.stopping) {
+      beast::error_code ignored;
+      stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+      return;
+    }
+    do_read();
+  }
+
+  beast::tcp_stream stream_;
+  Shared& shared_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  std::shared_ptr<void> response_;  // the response being written
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+struct Server::Impl {
+  Impl(Session& session, ServerConfig config)
+      : acceptor(asio::make_strand(ioc)), pump_timer(asio::make_strand(ioc)) {
+    shared = std::make_unique<Shared>(session, std::move(config), worker);
+  }
+
+  // Declaration order is destruction order reversed: the connections that the io_context
+  // and the worker still own when they are destroyed refer to `shared`, so it goes last.
+  std::unique_ptr<Shared> shared;
+  asio::io_context ioc;
+  asio::thread_pool worker{1};
+  tcp::acceptor acceptor;
+  asio::steady_timer pump_timer;
+  std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
+  std::vector<std::thread> threads;
+  std::uint16_t port = 0;
+  bool started = false;
+  bool stopped = false;
+
+  // Pump state, on the timer's strand.
+  Clock::time_point next_pump{};
+  Clock::time_point last_pulse{};
+  std::shared_ptr<TickFrames> tick;
+  std::uint64_t event_cursor = 0;
+
+  void do_accept() {
+    acceptor.async_accept(asio::make_strand(ioc), [this](beast::error_code ec, tcp::socket s) {
+      on_accept(ec, std::move(s));
+    });
+  }
+
+  void on_accept(beast::error_code ec, tcp::socket socket) {
+    if (ec == asio::error::operation_aborted || shared->stopping || !acceptor.is_open()) return;
+    if (ec) {
+      shared->log("accept failed: " + ec.message());
+    } else {
+      ++shared->counters.connections;
+      if (shared->open_connections.load() >= shared->config.max_connections) {
+        beast::error_code ignored;
+        socket.close(ignored);
+      } else {
+        beast::error_code ignored;
+        socket.set_option(tcp::no_delay(true), ignored);
+        if (shared->config.socket_send_buffer_bytes > 0) {
+          socket.set_option(
+              asio::socket_base::send_buffer_size(shared->config.socket_send_buffer_bytes),
+              ignored);
+        }
+        std::make_shared<HttpConnection>(std::move(socket), *shared)->run();
+      }
+    }
+    do_accept();
+  }
+
+  void schedule_pump() {
+    pump_timer.expires_at(next_pump);
+    pump_timer.async_wait([this](beast::error_code ec) {
+      if (ec || shared->stopping) return;
+      pump_once();
+      const auto now = Clock::now();
+      next_pump += shared->config.pump_period;
+      if (next_pump < now) next_pump = now + shared->config.pump_period;
+      schedule_pump();
+    });
+  }
+
+  void pump_once() {
+    Pulse pulse;
+    bool fresh = false;
+    try {
+      if (auto snapshot = shared->session.latest()) {
+        if (!tick || tick->snapshot() != snapshot.get()) {
+          tick = std::make_shared<TickFrames>(std::move(snapshot));
+          fresh = true;
+        }
+      }
+      const EventBatch batch = shared->session.events_after(event_cursor, 64);
+      if (!batch.events.empty()) {
+        auto frames = std::make_shared<std::vector<Text>>();
+        std::uint64_t missed = batch.missed;
+        for (const auto& event : batch.events) {
+          frames->push_back(std::make_shared<const std::string>(encode_event_frame(event, missed)));
+          missed = 0;
+          event_cursor = event.seq;
+        }
+        pulse.events = std::move(frames);
+        fresh = true;
+      }
+    } catch (const std::exception& e) {
+      shared->log(std::string("telemetry pump: session failed: ") + e.what());
+      return;
+    }
+    const auto now = Clock::now();
+    if (!fresh && now - last_pulse < kHousekeepingPeriod) return;
+    last_pulse = now;
+    pulse.tick = tick;
+    for (const auto& client : shared->client_list()) client->pulse(pulse);
+  }
+};
+
+Server::Server(Session& session, ServerConfig config)
+    : impl_(std::make_unique<Impl>(session, std::move(config))) {}
+
+Server::~Server() {
+  stop();
+}
+
+Expected<std::uint16_t> Server::start() {
+  Impl& im = *impl_;
+  if (im.started) return Error{"the server was started already", "start"};
+  const ServerConfig& config = im.shared->config;
+  beast::error_code ec;
+  const auto address = asio::ip::make_address(config.bind_address, ec);
+  if (ec) return Error{"not a numeric IP address: '" + config.bind_address + "'", "bind"};
+  const tcp::endpoint endpoint{address, config.port};
+  const auto fail = [&](const char* what) -> Expected<std::uint16_t> {
+    beast::error_code ignored;
+    im.acceptor.close(ignored);
+    return Error{std::string(what) + " " + config.bind_address + ":" + std::to_string(config.port) +
+                     ": " + ec.message(),
+                 "bind"};
+  };
+  if (im.acceptor.open(endpoint.protocol(), ec)) return fail("cannot open");
+  if (im.acceptor.set_option(asio::socket_base::reuse_address(true), ec)) return fail("cannot set");
+  if (im.acceptor.bind(endpoint, ec)) return fail("cannot bind");
+  if (im.acceptor.listen(asio::socket_base::max_listen_connections, ec)) {
+    return fail("cannot listen on");
+  }
+  im.port = im.acceptor.local_endpoint(ec).port();
+  im.started = true;
+
+  im.work.emplace(im.ioc.get_executor());
+  asio::dispatch(im.acceptor.get_executor(), [&im] { im.do_accept(); });
+  asio::dispatch(im.pump_timer.get_executor(), [&im] {
+    im.next_pump = Clock::now();
+    im.schedule_pump();
+  });
+  const unsigned threads = std::max(1u, config.io_threads);
+  for (unsigned i = 0; i < threads; ++i) {
+    im.threads.emplace_back([&im] {
+      for (;;) {
+        try {
+          im.ioc.run();
+          return;
+        } catch (const std::exception& e) {
+          // A handler threw: log it and keep serving the other connections.
+          im.shared->log(std::string("I/O thread: ") + e.what());
+        }
+      }
+    });
+  }
+  im.shared->log("listening on " + config.bind_address + ":" + std::to_string(im.port));
+  return im.port;
+}
+
+void Server::stop() {
+  Impl& im = *impl_;
+  if (!im.started || im.stopped) return;
+  im.stopped = true;
+  im.shared->stopping = true;
+  asio::post(im.acceptor.get_executor(), [&im] {
+    beast::error_code ignored;
+    im.acceptor.close(ignored);
+  });
+  asio::post(im.pump_timer.get_executor(), [&im] { im.pump_timer.cancel(); });
+
+  for (const auto& client : im.shared->client_list()) client->close_gracefully();
+  const auto deadline = Clock::now() + im.shared->config.close_timeout;
+  while (im.shared->client_count() > 0 && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (const auto& client : im.shared->client_list()) client->abort();
+  // Give the aborts a moment to run before the loop stops.
+  const auto abort_deadline = Clock::now() + std::chrono::milliseconds(200);
+  while (im.shared->client_count() > 0 && Clock::now() < abort_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+
+  im.work.reset();
+  im.ioc.stop();
+  for (auto& thread : im.threads) thread.join();
+  im.threads.clear();
+  im.worker.stop();
+  im.worker.join();
+  im.shared->log("stopped");
+}
+
+std::uint16_t Server::port() const {
+  return impl_->port;
+}
+
+ServerStats Server::stats() const {
+  const Shared& s = *impl_->shared;
+  ServerStats out;
+  out.connections = s.counters.connections.load();
+  out.clients = impl_->shared->client_count();
+  out.clients_total = s.counters.clients_total.load();
+  out.http_requests = s.counters.http_requests.load();
+  out.messages_in = s.counters.messages_in.load();
+  out.frames_out = s.counters.frames_out.load();
+  out.telemetry_dropped = s.counters.telemetry_dropped.load();
+  out.slow_disconnects = s.counters.slow_disconnects.load();
+  return out;
+}
+
+}  // namespace wheg::net

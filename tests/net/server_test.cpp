@@ -1,0 +1,481 @@
+// The server end to end: real Beast websocket and HTTP clients against a running Server on
+// 127.0.0.1 (ephemeral port), backed by the fake session's loop at 50 Hz.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <wheg/net/protocol.hpp>
+#include <wheg/net/server.hpp>
+
+#include "fake_session.hpp"
+#include "ws_client.hpp"
+
+namespace wheg::net {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ConnectOptions;
+using testing::FakeSession;
+using testing::FakeSessionOptions;
+using testing::HandshakeResult;
+using testing::Json;
+using testing::WsClient;
+using namespace std::chrono_literals;
+
+bool is_op(const Json& m, const char* op) {
+  return m.is_object() && m.value("op", "") == op;
+}
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::mt19937_64 rng(std::random_device{}());
+    base_ = fs::temp_directory_path() / ("wheg-server-" + std::to_string(rng()));
+    fs::create_directories(base_ / "web" / "js");
+    std::ofstream(base_ / "web" / "index.html") << "<!doctype html><title>wheg</title>";
+    std::ofstream(base_ / "web" / "js" / "app.js") << "export const x = 1;";
+    std::ofstream(base_ / "secret.txt") << "outside";
+  }
+  void TearDown() override {
+    server_.reset();
+    session_.reset();
+    fs::remove_all(base_);
+  }
+
+  void start(ServerConfig config = {}, FakeSessionOptions options = {}) {
+    session_ = std::make_unique<FakeSession>(options);
+    config.bind_address = "127.0.0.1";
+    config.port = 0;
+    config.web_root = base_ / "web";
+    server_ = std::make_unique<Server>(*session_, std::move(config));
+    const auto port = server_->start();
+    ASSERT_TRUE(port.ok()) << port.error().describe();
+    port_ = *port;
+    ASSERT_NE(port_, 0);
+  }
+
+  std::unique_ptr<WsClient> client(const ConnectOptions& options = {}) {
+    HandshakeResult result;
+    auto c = WsClient::connect(port_, options, &result);
+    EXPECT_TRUE(c) << result.error << " (HTTP " << result.http_status << ")";
+    return c;
+  }
+
+  std::unique_ptr<WsClient> controller() {
+    auto c = client();
+    if (!c) return c;
+    const Json reply = c->request({{"op", "hello"}, {"control", true}});
+    EXPECT_EQ(reply["ok"], true) << reply;
+    return c;
+  }
+
+  static void expect_error(const Json& reply, const std::string& code, const std::string& field) {
+    ASSERT_TRUE(reply.is_object()) << "no reply";
+    EXPECT_EQ(reply["ok"], false) << reply;
+    EXPECT_EQ(reply["error"]["code"], code) << reply;
+    EXPECT_EQ(reply["error"]["field"], field) << reply;
+  }
+
+  fs::path base_;
+  std::unique_ptr<FakeSession> session_;
+  std::unique_ptr<Server> server_;
+  std::uint16_t port_ = 0;
+};
+
+TEST_F(ServerTest, EveryOpOverAWebsocket) {
+  start();
+  auto c = client();
+  ASSERT_TRUE(c);
+  const Json hello = c->request({{"op", "hello"}, {"id", "h"}, {"control", true}, {"name", "t"}});
+  EXPECT_EQ(hello["id"], "h");
+  EXPECT_EQ(hello["result"]["control"], true);
+  EXPECT_EQ(hello["result"]["protocol"], 1);
+
+  const Json sub = c->request({{"op", "subscribe"},
+                               {"streams", {"state", "controller", "contacts", "events"}},
+                               {"rate_hz", 20}});
+  EXPECT_EQ(sub["ok"], true) << sub;
+  const auto state = c->wait_for([](const Json& m) { return is_op(m, "state"); }, 2s);
+  ASSERT_TRUE(state);
+  EXPECT_EQ(state->message["hubs"].size(), 8u);
+  EXPECT_EQ(state->message["parts"].size(), 49u);
+  EXPECT_TRUE(state->message["pose"]["q"].is_array());
+  EXPECT_TRUE(c->wait_for([](const Json& m) { return is_op(m, "controller"); }, 2s));
+  EXPECT_TRUE(c->wait_for([](const Json& m) { return is_op(m, "contacts"); }, 2s));
+
+  EXPECT_EQ(c->request({{"op", "drive"}, {"v", 0.2}, {"w", 0.1}, {"h", 0.1}})["ok"], true);
+  EXPECT_EQ(c->request({{"op", "sim"}, {"action", "pause"}})["result"]["paused"], true);
+  EXPECT_EQ(c->request({{"op", "sim"}, {"action", "step"}, {"steps", 2}})["ok"], true);
+  EXPECT_EQ(c->request({{"op", "sim"}, {"action", "rate"}, {"rate", 2}})["result"]["rate"], 2);
+  EXPECT_EQ(c->request({{"op", "sim"}, {"action", "reset"}})["ok"], true);
+  EXPECT_EQ(c->request({{"op", "sim"}, {"action", "resume"}})["result"]["paused"], false);
+  EXPECT_EQ(c->request({{"op", "controller"}, {"name", "hopf"}})["result"]["current"], "hopf");
+  EXPECT_EQ(c->request({{"op", "controller"}, {"params", {{"mu", 2}}}})["ok"], true);
+  EXPECT_EQ(c->request({{"op", "scene"}, {"name", "step-15cm"}})["result"]["scene"], "step-15cm");
+  const Json spawn =
+      c->request({{"op", "spawn"}, {"kind", "box"}, {"p", {1, 0, 0}}, {"size", {0.2, 0.2, 0.1}}});
+  ASSERT_EQ(spawn["ok"], true) << spawn;
+  EXPECT_EQ(c->request({{"op", "remove"}, {"obstacle", spawn["result"]["obstacle"]}})["ok"], true);
+  for (const auto* what : {"status", "scene", "robot", "controllers", "scenes"}) {
+    const Json got = c->request({{"op", "get"}, {"what", what}});
+    EXPECT_EQ(got["ok"], true) << what << ": " << got;
+    EXPECT_EQ(got["re"], "get");
+  }
+  EXPECT_EQ(c->request({{"op", "record"}, {"action", "start"}, {"file", "x.csv"}})["ok"], true);
+  EXPECT_EQ(c->request({{"op", "record"}, {"action", "stop"}})["ok"], true);
+  // The scene load published an event.
+  EXPECT_TRUE(
+      c->wait_for([](const Json& m) { return is_op(m, "event") && m["kind"] == "scene"; }, 2s));
+  EXPECT_EQ(c->request({{"op", "unsubscribe"}})["result"]["subscribed"].size(), 0u);
+}
+
+TEST_F(ServerTest, BadInputGetsErrorRepliesAndTheConnectionGoesOn) {
+  start();
+  auto c = controller();
+  ASSERT_TRUE(c);
+  const auto ticks_before = session_->ticks();
+  const auto next_reply = [&] {
+    const auto r = c->wait_for([](const Json& m) { return is_op(m, "reply"); }, 3s);
+    return r ? r->message : Json();
+  };
+  struct Case {
+    std::string text;
+    const char* code;
+    const char* field;
+  };
+  const std::vector<Case> cases = {
+      {"{not json", "bad_json", ""},
+      {"[1,2]", "bad_request", ""},
+      {R"({"op":"teleport"})", "unknown_op", "op"},
+      {R"({"op":"drive","v":"fast","w":0})", "bad_type", "v"},
+      {R"({"op":"drive","v":null,"w":0})", "bad_type", "v"},
+      {R"({"op":"drive","v":1e400,"w":0})", "out_of_range", ""},
+      {R"({"op":"drive","v":1e300,"w":0})", "out_of_range", "v"},
+      {R"({"op":"drive","v":5,"w":0})", "out_of_range", "v"},
+      {R"({"op":"drive","v":0,"w":0,"h":1})", "out_of_range", "h"},
+      {R"({"op":"subscribe","streams":["state"],"rate_hz":5000})", "out_of_range", "rate_hz"},
+      {R"({"op":"sim","action":"step","steps":-3})", "out_of_range", "steps"},
+      {"{\"op\":\"get\",\"what\":\"" + std::string(1000, 'x') + "\"}", "out_of_range", "what"},
+  };
+  for (const auto& test : cases) {
+    c->send_text(test.text);
+    expect_error(next_reply(), test.code, test.field);
+  }
+  // A message over 1 MiB, and a binary frame.
+  c->send_text(R"({"op":"scene","name":")" + std::string(kMaxMessageBytes + 10, 'x') + "\"}");
+  expect_error(next_reply(), "too_large", "message");
+  c->send_binary(std::string("\x01\x02\x03", 3));
+  expect_error(next_reply(), "binary_frame", "");
+
+  // Still connected, still in control, and the loop kept ticking.
+  EXPECT_EQ(c->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}})["ok"], true);
+  EXPECT_EQ(c->request({{"op", "get"}, {"what", "status"}})["ok"], true);
+  EXPECT_GT(session_->ticks(), ticks_before);
+  EXPECT_FALSE(c->closed());
+}
+
+TEST_F(ServerTest, HandshakeNeedsTheSubprotocolAndThePath) {
+  start();
+  ConnectOptions none;
+  none.subprotocol = "";
+  EXPECT_FALSE(WsClient::connect(port_, none));
+  EXPECT_EQ(testing::upgrade_status(port_, "/ws", ""), 400);
+  EXPECT_EQ(testing::upgrade_status(port_, "/ws", "foxglove.websocket.v1"), 400);
+  EXPECT_EQ(testing::upgrade_status(port_, "/socket", "wheg.v1"), 404);
+  EXPECT_EQ(testing::upgrade_status(port_, "/ws", "wheg.v1"), 101);
+  ConnectOptions list;
+  list.subprotocol = "x.v2, wheg.v1";
+  HandshakeResult result;
+  EXPECT_TRUE(WsClient::connect(port_, list, &result)) << result.error;
+}
+
+TEST_F(ServerTest, ControlHandOver) {
+  start();
+  auto a = client();
+  auto b = client();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(b->request({{"op", "subscribe"}, {"streams", {"events"}}})["ok"], true);
+  EXPECT_EQ(a->request({{"op", "hello"}, {"control", true}, {"name", "alice"}})["ok"], true);
+  expect_error(b->request({{"op", "hello"}, {"control", true}}), "control_held", "control");
+  expect_error(b->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}}), "not_in_control", "op");
+  EXPECT_TRUE(b->wait_for(
+      [](const Json& m) {
+        return is_op(m, "event") && m["kind"] == "control" &&
+               m["message"].get<std::string>() == "client 1 (alice) took control";
+      },
+      2s));
+
+  EXPECT_EQ(a->request({{"op", "drive"}, {"v", 0.4}, {"w", 0}})["ok"], true);
+  a.reset();  // alice leaves: control is free and the robot stops at once
+  EXPECT_TRUE(b->wait_for(
+      [](const Json& m) {
+        return is_op(m, "event") && m["kind"] == "control" &&
+               m["message"].get<std::string>().find("released") != std::string::npos;
+      },
+      2s));
+  DriveCommand stopped;
+  stopped.v_m_s = 0.0;
+  EXPECT_TRUE(session_->wait_applied(stopped, 1s));
+  const Json take = b->request({{"op", "hello"}, {"control", true}});
+  EXPECT_EQ(take["result"]["control"], true) << take;
+  EXPECT_EQ(b->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}})["ok"], true);
+}
+
+TEST_F(ServerTest, TokenGuardsControl) {
+  ServerConfig config;
+  config.token = "letmein";
+  start(config);
+  auto c = client();
+  ASSERT_TRUE(c);
+  expect_error(c->request({{"op", "hello"}, {"control", true}}), "unauthorized", "token");
+  expect_error(c->request({{"op", "hello"}, {"control", true}, {"token", "nope"}}), "unauthorized",
+               "token");
+  EXPECT_EQ(c->request({{"op", "subscribe"}, {"streams", {"state"}}})["ok"], true);
+  EXPECT_EQ(c->request({{"op", "hello"}, {"control", true}, {"token", "letmein"}})["ok"], true);
+}
+
+TEST_F(ServerTest, DeadmanStopsTheRobot) {
+  start();
+  auto c = controller();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(
+      c->request({{"op", "subscribe"}, {"streams", {"state", "events"}}, {"rate_hz", 50}})["ok"],
+      true);
+  const auto sent = std::chrono::steady_clock::now();
+  EXPECT_EQ(c->request({{"op", "drive"}, {"v", 0.3}, {"w", 0}, {"deadman_s", 0.2}})["ok"], true);
+  EXPECT_TRUE(
+      c->wait_for([](const Json& m) { return is_op(m, "state") && m["command"]["v"] == 0.3; }, 1s));
+  const auto stopped =
+      c->wait_for([](const Json& m) { return is_op(m, "state") && m["deadman"] == true; }, 2s);
+  ASSERT_TRUE(stopped);
+  EXPECT_EQ(stopped->message["command"]["v"], 0.0);
+  const double after_s = std::chrono::duration<double>(stopped->at - sent).count();
+  EXPECT_GE(after_s, 0.2);
+  EXPECT_LT(after_s, 0.6);
+  EXPECT_TRUE(
+      c->wait_for([](const Json& m) { return is_op(m, "event") && m["kind"] == "deadman"; }, 1s));
+  // Driving again re-arms it.
+  EXPECT_EQ(c->request({{"op", "drive"}, {"v", 0.2}, {"w", 0}})["ok"], true);
+  EXPECT_TRUE(
+      c->wait_for([](const Json& m) { return is_op(m, "state") && m["command"]["v"] == 0.2; }, 1s));
+}
+
+TEST_F(ServerTest, TelemetryRateFollowsTheSubscription) {
+  start();
+  auto c = client();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->request({{"op", "subscribe"}, {"streams", {"state"}}, {"rate_hz", 10}})["ok"], true);
+  c->take_all();
+  std::this_thread::sleep_for(1s);
+  int states = 0;
+  for (const auto& r : c->take_all()) states += is_op(r.message, "state");
+  EXPECT_GE(states, 8);
+  EXPECT_LE(states, 12);
+  // Faster than the loop: one frame per tick (50 Hz), never the same tick twice.
+  EXPECT_EQ(c->request({{"op", "subscribe"}, {"streams", {"state"}}, {"rate_hz", 100}})["ok"],
+            true);
+  c->take_all();
+  std::this_thread::sleep_for(1s);
+  std::vector<std::uint64_t> seqs;
+  for (const auto& r : c->take_all()) {
+    if (is_op(r.message, "state")) seqs.push_back(r.message["seq"]);
+  }
+  EXPECT_GE(seqs.size(), 40u);
+  EXPECT_LE(seqs.size(), 56u);
+  for (std::size_t i = 1; i < seqs.size(); ++i) EXPECT_GT(seqs[i], seqs[i - 1]);
+}
+
+TEST_F(ServerTest, SlowOpsDoNotBlockDriving) {
+  FakeSessionOptions options;
+  options.slow_op_delay = 600ms;
+  start({}, options);
+  auto c = controller();
+  ASSERT_TRUE(c);
+  c->send_json({{"op", "scene"}, {"id", "slow"}, {"name", "flat"}});
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(c->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}})["ok"], true);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 300ms);
+  const auto slow = c->wait_for([](const Json& m) { return m.value("id", "") == "slow"; }, 3s);
+  ASSERT_TRUE(slow);
+  EXPECT_EQ(slow->message["ok"], true);
+}
+
+TEST_F(ServerTest, StaticFiles) {
+  start();
+  const auto index = testing::http_request(port_, "GET", "/");
+  EXPECT_EQ(index.status, 200);
+  EXPECT_EQ(index.content_type, "text/html; charset=utf-8");
+  EXPECT_NE(index.body.find("wheg"), std::string::npos);
+  const auto js = testing::http_request(port_, "GET", "/js/app.js?v=1");
+  EXPECT_EQ(js.status, 200);
+  EXPECT_EQ(js.content_type, "text/javascript; charset=utf-8");
+  const auto head = testing::http_request(port_, "HEAD", "/js/app.js");
+  EXPECT_EQ(head.status, 200);
+  EXPECT_EQ(head.content_length, std::string("export const x = 1;").size());
+  EXPECT_TRUE(head.body.empty());
+  EXPECT_EQ(testing::http_request(port_, "GET", "/missing.css").status, 404);
+  for (const auto* target :
+       {"/../secret.txt", "/%2e%2e/secret.txt", "/js/..%2f..%2fsecret.txt", "/..%5csecret.txt"}) {
+    const auto r = testing::http_request(port_, "GET", target);
+    EXPECT_EQ(r.status, 403) << target;
+    EXPECT_EQ(r.body.find("outside"), std::string::npos);
+  }
+  EXPECT_EQ(testing::http_request(port_, "POST", "/", "x=1").status, 405);
+  EXPECT_EQ(testing::http_request(port_, "GET", "/%zz").status, 400);
+}
+
+TEST_F(ServerTest, SlowClientIsDroppedWithoutSlowingOthers) {
+  ServerConfig config;
+  config.socket_send_buffer_bytes = 8 * 1024;
+  config.write_stall_timeout = 500ms;
+  FakeSessionOptions options;
+  options.parts = 400;  // about 40 kB per state frame: buffers fill fast
+  start(config, options);
+
+  ConnectOptions small;
+  small.receive_buffer_bytes = 8 * 1024;
+  auto slow = client(small);
+  auto good = client();
+  ASSERT_TRUE(slow && good);
+  EXPECT_EQ(slow->request({{"op", "subscribe"}, {"streams", {"state"}}, {"rate_hz", 100}})["ok"],
+            true);
+  EXPECT_EQ(good->request({{"op", "subscribe"}, {"streams", {"state"}}, {"rate_hz", 20}})["ok"],
+            true);
+  slow->pause_reading();
+  good->take_all();
+  const auto ticks0 = session_->ticks();
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // The stalled client goes within about a second; the other one keeps its rate.
+  const auto deadline = t0 + 5s;
+  while (server_->stats().slow_disconnects == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(server_->stats().slow_disconnects, 1u);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+  std::this_thread::sleep_for(1s);
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  int frames = 0;
+  for (const auto& r : good->take_all()) frames += is_op(r.message, "state");
+  EXPECT_GT(frames, 0.8 * 20 * elapsed_s) << frames << " frames in " << elapsed_s << " s";
+  // The loop never waited for the network.
+  const double tick_rate = static_cast<double>(session_->ticks() - ticks0) / elapsed_s;
+  EXPECT_GT(tick_rate, 45.0);
+  slow->resume_reading();
+  EXPECT_TRUE(slow->wait_closed(3s));
+  EXPECT_EQ(server_->stats().clients, 1u);
+  EXPECT_GT(server_->stats().telemetry_dropped, 0u);
+}
+
+TEST_F(ServerTest, FiftyClientsComeAndGoAtRandom) {
+  ServerConfig config;
+  config.io_threads = 2;
+  start(config);
+  const auto ticks0 = session_->ticks();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::atomic<int> failures{0};
+  std::atomic<int> sessions{0};
+  std::vector<std::thread> threads;
+  for (int worker = 0; worker < 50; ++worker) {
+    threads.emplace_back([&, worker] {
+      std::mt19937_64 rng(1000 + static_cast<std::uint64_t>(worker));
+      std::uniform_int_distribution<int> pick(0, 9);
+      const auto end = t0 + 5s;
+      while (std::chrono::steady_clock::now() < end) {
+        auto c = WsClient::connect(port_);
+        if (!c) {
+          ++failures;
+          continue;
+        }
+        ++sessions;
+        const int steps = 1 + pick(rng);
+        for (int i = 0; i < steps; ++i) {
+          Json reply;
+          switch (pick(rng) % 4) {
+            case 0:
+              reply = c->request({{"op", "subscribe"},
+                                  {"streams", {"state", "events"}},
+                                  {"rate_hz", 5 + pick(rng) * 5}});
+              break;
+            case 1:
+              reply = c->request({{"op", "get"}, {"what", "status"}});
+              break;
+            case 2:
+              reply = c->request({{"op", "unsubscribe"}});
+              break;
+            default:
+              reply = c->request({{"op", "hello"}, {"name", "w"}});
+              break;
+          }
+          if (reply["ok"] != true) ++failures;
+          std::this_thread::sleep_for(std::chrono::milliseconds(pick(rng) * 20));
+        }
+        if (pick(rng) < 3) {
+          c->abort();  // some leave without a close handshake
+        } else {
+          c->close(1s);
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_GT(sessions.load(), 100);
+  const double tick_rate = static_cast<double>(session_->ticks() - ticks0) / elapsed_s;
+  EXPECT_GT(tick_rate, 45.0);
+  EXPECT_LT(tick_rate, 55.0);
+  // Everyone is gone, and a newcomer is served as the first one was.
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  while (server_->stats().clients > 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(server_->stats().clients, 0u);
+  auto last = client();
+  ASSERT_TRUE(last);
+  EXPECT_EQ(last->request({{"op", "get"}, {"what", "status"}})["ok"], true);
+}
+
+TEST_F(ServerTest, StopSendsCloseFrames) {
+  start();
+  auto a = client();
+  auto b = client();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->request({{"op", "subscribe"}, {"streams", {"state"}}})["ok"], true);
+  server_->stop();
+  EXPECT_TRUE(a->wait_closed(2s));
+  EXPECT_TRUE(b->wait_closed(2s));
+  EXPECT_EQ(a->close_code(), 1001);  // going away
+  EXPECT_EQ(b->close_code(), 1001);
+  server_->stop();  // idempotent
+  EXPECT_FALSE(WsClient::connect(port_));
+}
+
+TEST_F(ServerTest, BindErrorsNameTheField) {
+  start();
+  FakeSession other_session(FakeSessionOptions{});
+  ServerConfig taken;
+  taken.port = port_;
+  Server clash(other_session, taken);
+  const auto result = clash.start();
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.error().field, "bind");
+  ServerConfig bad;
+  bad.bind_address = "not-an-address";
+  Server nonsense(other_session, bad);
+  const auto bad_result = nonsense.start();
+  ASSERT_FALSE(bad_result.ok());
+  EXPECT_EQ(bad_result.error().field, "bind");
+}
+
+}  // namespace
+}  // namespace wheg::net

@@ -1,0 +1,102 @@
+// Request targets mapped to files under the web root, and everything that tries to leave it.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <wheg/net/static_files.hpp>
+
+namespace wheg::net {
+namespace {
+
+namespace fs = std::filesystem;
+using Result = StaticLookup::Result;
+
+class StaticFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::mt19937_64 rng(std::random_device{}());
+    base_ = fs::temp_directory_path() / ("wheg-static-" + std::to_string(rng()));
+    root_ = base_ / "web";
+    fs::create_directories(root_ / "js");
+    fs::create_directories(root_ / "docs");
+    fs::create_directories(root_ / ".git");
+    write(root_ / "index.html", "<html>home</html>");
+    write(root_ / "js" / "app.js", "console.log(1)");
+    write(root_ / "docs" / "index.html", "docs");
+    write(root_ / "a b.txt", "space");
+    write(root_ / ".git" / "config", "secret");
+    write(base_ / "secret.txt", "outside");
+    fs::create_symlink(base_ / "secret.txt", root_ / "link.txt");
+  }
+  void TearDown() override { fs::remove_all(base_); }
+
+  static void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+  StaticLookup get(const std::string& target) const { return resolve_static_path(root_, target); }
+
+  fs::path base_;
+  fs::path root_;
+};
+
+TEST_F(StaticFiles, FindsFilesAndIndexes) {
+  EXPECT_EQ(get("/").file.filename(), "index.html");
+  EXPECT_EQ(get("/").result, Result::found);
+  EXPECT_EQ(get("/js/app.js").file, fs::canonical(root_ / "js" / "app.js"));
+  EXPECT_EQ(get("/js/app.js?v=3#top").result, Result::found);
+  EXPECT_EQ(get("/docs").file, fs::canonical(root_ / "docs" / "index.html"));
+  EXPECT_EQ(get("/docs/").file, fs::canonical(root_ / "docs" / "index.html"));
+  EXPECT_EQ(get("/a%20b.txt").result, Result::found);
+  EXPECT_EQ(get("//js//app.js").result, Result::found);
+  EXPECT_EQ(get("/./js/./app.js").result, Result::found);
+}
+
+TEST_F(StaticFiles, MissingFilesAreNotFound) {
+  EXPECT_EQ(get("/nope.html").result, Result::not_found);
+  EXPECT_EQ(get("/js/").result, Result::not_found);  // a folder without index.html
+  EXPECT_EQ(resolve_static_path(base_ / "missing-root", "/").result, Result::not_found);
+}
+
+TEST_F(StaticFiles, TraversalIsRefused) {
+  for (const auto* target : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt",
+                             "/%2E%2E/secret.txt", "/js/%2e%2e/%2e%2e/secret.txt",
+                             "/..%2fsecret.txt", "/js/..%2F..%2Fsecret.txt", "/..", "/js/.."}) {
+    EXPECT_EQ(get(target).result, Result::forbidden) << target;
+  }
+  EXPECT_EQ(get("/..\\secret.txt").result, Result::forbidden);
+  EXPECT_EQ(get("/js%5c..%5c..%5csecret.txt").result, Result::forbidden);
+  EXPECT_EQ(get("/index.html%00.js").result, Result::forbidden);
+  EXPECT_EQ(get("/.git/config").result, Result::forbidden);
+  EXPECT_EQ(get("/link.txt").result, Result::forbidden);  // a symlink out of the root
+}
+
+TEST_F(StaticFiles, MalformedTargetsAreBadRequests) {
+  EXPECT_EQ(get("").result, Result::bad_request);
+  EXPECT_EQ(get("index.html").result, Result::bad_request);
+  EXPECT_EQ(get("http://example.com/").result, Result::bad_request);
+  EXPECT_EQ(get("/%zz").result, Result::bad_request);
+  EXPECT_EQ(get("/%2").result, Result::bad_request);
+  EXPECT_EQ(get("/abc%").result, Result::bad_request);
+}
+
+TEST(MimeTypes, ByExtension) {
+  EXPECT_EQ(mime_type("index.html"), "text/html; charset=utf-8");
+  EXPECT_EQ(mime_type("INDEX.HTML"), "text/html; charset=utf-8");
+  EXPECT_EQ(mime_type("app.js"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(mime_type("mod.mjs"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(mime_type("style.css"), "text/css; charset=utf-8");
+  EXPECT_EQ(mime_type("robot.json"), "application/json");
+  EXPECT_EQ(mime_type("logo.svg"), "image/svg+xml");
+  EXPECT_EQ(mime_type("a.png"), "image/png");
+  EXPECT_EQ(mime_type("arc.glb"), "model/gltf-binary");
+  EXPECT_EQ(mime_type("run.csv"), "text/csv; charset=utf-8");
+  EXPECT_EQ(mime_type("x.wasm"), "application/wasm");
+  EXPECT_EQ(mime_type("README"), "application/octet-stream");
+  EXPECT_EQ(mime_type("archive.tar.zst"), "application/octet-stream");
+}
+
+}  // namespace
+}  // namespace wheg::net

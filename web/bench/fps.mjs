@@ -1,0 +1,57 @@
+// Frame rate of the page in headless Chromium while it receives `state` at 50 Hz and the
+// robot drives: requestAnimationFrame intervals over a few seconds. Prints figures; never
+// fails on them. WHEG_BIN names the server binary (default: the release build).
+
+import { spawn } from 'node:child_process';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '..', '..');
+const wheg = process.env.WHEG_BIN ?? path.join(root, 'build', 'release', 'app', 'wheg');
+const seconds = Number(process.env.FPS_SECONDS ?? 8);
+
+const server = spawn(wheg, ['serve', '--port', '0', '--web', path.join(here, '..', 'dist'), '--scene', process.env.SCENE ?? 'uniform-2'],
+  { stdio: ['ignore', 'pipe', 'inherit'] });
+const port = await new Promise((resolve) => {
+  let out = '';
+  server.stdout.on('data', (d) => {
+    out += d;
+    const m = /:(\d+)\//.exec(out);
+    if (m) resolve(Number(m[1]));
+  });
+});
+
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+    '--disable-sync', '--no-first-run', '--use-gl=swiftshader', '--enable-unsafe-swiftshader'],
+});
+const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+await page.goto(`http://127.0.0.1:${port}/`);
+await page.waitForFunction(() => window.wheg?.view.parts.length > 0, null, { timeout: 10000 });
+await page.keyboard.down('w');
+const result = await page.evaluate((s) => new Promise((resolve) => {
+  const gaps = [];
+  let states = 0;
+  const original = window.wheg.conn.streamHandlers.get('state');
+  window.wheg.conn.onStream('state', (m) => { states++; original(m); });
+  let last = performance.now();
+  const start = last;
+  function frame(now) {
+    gaps.push(now - last);
+    last = now;
+    if (now - start < s * 1000) requestAnimationFrame(frame);
+    else resolve({ gaps, states, elapsed: (now - start) / 1000 });
+  }
+  requestAnimationFrame(frame);
+}), seconds);
+await page.keyboard.up('w');
+const gaps = result.gaps.slice(5).sort((a, b) => a - b);
+const pct = (p) => gaps[Math.min(gaps.length - 1, Math.floor(p * gaps.length))];
+console.log(`frames ${gaps.length} in ${result.elapsed.toFixed(1)} s: ${(gaps.length / result.elapsed).toFixed(1)} fps`);
+console.log(`frame interval ms: median ${pct(0.5).toFixed(2)}, p95 ${pct(0.95).toFixed(2)}, p99 ${pct(0.99).toFixed(2)}, max ${gaps[gaps.length - 1].toFixed(2)}`);
+console.log(`state frames received: ${(result.states / result.elapsed).toFixed(1)} per s`);
+await browser.close();
+server.kill('SIGTERM');

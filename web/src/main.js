@@ -1,0 +1,270 @@
+// The telemetry and teleoperation page. Uses only the documented websocket API
+// (docs/api.md): hello, get, subscribe, drive, controller, sim, scene, spawn, record.
+
+import './style.css';
+import { Connection } from './connection.js';
+import { Teleop } from './teleop.js';
+import { Plots } from './plots.js';
+import { View3D } from './view3d.js';
+
+const $ = (id) => document.getElementById(id);
+const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
+
+const conn = new Connection(wsUrl);
+const teleop = new Teleop();
+const view = new View3D($('canvas3d'));
+const plots = new Plots($('plots'));
+const page = { sceneRevision: -1, lastState: null, controllers: null, holder: '-' };
+// Exposed for tests and benchmarks (read-only use).
+window.wheg = { conn, teleop, view, plots, page };
+
+plots.add('height', 'chassis height', ['z'], 'm');
+plots.add('speed', 'forward speed', ['v', 'v cmd'], 'm/s');
+plots.add('yaw', 'yaw rate', ['w', 'w cmd'], 'rad/s');
+plots.add('offset', 'hub offset e (wheel 0..3)', ['e0', 'e0 cmd', 'e1', 'e1 cmd', 'e2', 'e2 cmd', 'e3', 'e3 cmd'], 'rad');
+plots.add('phase', 'oscillator phases (mod 2π)', ['φ0', 'φ1', 'φ2', 'φ3'], 'rad');
+
+function showError(error) {
+  if (!error) return;
+  const text = error.field ? `${error.field}: ${error.message}` : error.message;
+  $('last-error').textContent = text;
+  $('last-error').title = `${error.code ?? ''} ${text}`;
+}
+
+conn.addEventListener('state', (e) => {
+  $('conn').dataset.state = e.detail;
+  $('conn').textContent = e.detail === 'open' ? 'connected' : e.detail === 'closed' ? 'disconnected, retrying' : 'connecting';
+});
+conn.addEventListener('error-reply', (e) => showError(e.detail));
+
+async function refreshScene() {
+  const scene = await conn.request('get', { what: 'scene' });
+  view.setScene(scene);
+  page.sceneRevision = scene.revision ?? page.sceneRevision;
+}
+
+async function refreshControllers() {
+  const list = await conn.request('get', { what: 'controllers' });
+  page.controllers = list;
+  const select = $('controller-select');
+  select.replaceChildren(...list.available.map((c) => new Option(c.name, c.name, false, c.name === list.current)));
+  buildControllerForm(list.current);
+}
+
+function buildControllerForm(name) {
+  const form = $('controller-form');
+  const info = page.controllers?.available.find((c) => c.name === name);
+  form.replaceChildren();
+  if (!info) return;
+  const values = page.controllers.current === name ? page.controllers.values ?? {} : {};
+  const current = new Map(Object.entries(values));
+  for (const p of info.params) {
+    const label = document.createElement('label');
+    label.title = p.description ?? '';
+    const text = document.createElement('span');
+    text.innerHTML = `${p.name} <span class="unit">[${p.unit}] ${p.min}…${p.max}</span>`;
+    const input = document.createElement('input');
+    Object.assign(input, { type: 'number', name: p.name, min: p.min, max: p.max, step: 'any' });
+    input.value = current.get(p.name) ?? p.default;
+    label.append(text, input);
+    form.appendChild(label);
+  }
+}
+
+async function refreshScenes() {
+  const scenes = await conn.request('get', { what: 'scenes' });
+  const names = scenes.scenes ?? scenes;
+  $('scene-select').replaceChildren(...names.map((s) => new Option(s.name ?? s, s.name ?? s)));
+}
+
+async function takeControl() {
+  try {
+    const reply = await conn.request('hello', { protocol: 1, control: true, name: 'page' });
+    page.holder = reply.control ? 'this page' : `client ${reply.holder ?? '?'}`;
+    page.limits = reply.drive;
+    if (reply.drive) {
+      // Whole millimetres, so that the slider's steps land on round heights.
+      $('height').min = Math.ceil(reply.drive.h_min * 1000) / 1000;
+      $('height').max = Math.floor(reply.drive.h_max * 1000) / 1000;
+    }
+  } catch (error) {
+    page.holder = 'another client';
+    showError(error);
+  }
+  $('control-holder').textContent = page.holder;
+}
+
+conn.addEventListener('open', async () => {
+  try {
+    await takeControl();
+    await conn.request('subscribe', { streams: ['state', 'controller', 'events'], rate_hz: 50 });
+    await Promise.all([refreshScene(), refreshControllers(), refreshScenes()]);
+  } catch (error) {
+    showError(error);
+  }
+});
+
+function yawOf(q) {
+  const [w, x, y, z] = q;
+  return Math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+}
+
+const wrap = (a) => Math.atan2(Math.sin(a), Math.cos(a));
+
+conn.onStream('state', (s) => {
+  const prev = page.lastState;
+  page.lastState = s;
+  $('sim-time').textContent = s.t.toFixed(2);
+  $('rtf').textContent = s.rtf?.toFixed(2) ?? '-';
+  if (s.scene_rev !== undefined && s.scene_rev !== page.sceneRevision) {
+    page.sceneRevision = s.scene_rev;
+    refreshScene().catch(showError);
+  }
+  if (!s.pose) return;
+  // The chassis' centre sits about h - 32 mm above the ground (docs/robots.md).
+  view.pushState(s.t, s.parts, s.pose.p, s.pose.p[2] - (s.command.h - 0.032));
+  let v = 0;
+  let w = 0;
+  if (prev && prev.pose && s.t > prev.t) {
+    const dt = s.t - prev.t;
+    const yaw = yawOf(s.pose.q);
+    v = ((s.pose.p[0] - prev.pose.p[0]) * Math.cos(yaw) + (s.pose.p[1] - prev.pose.p[1]) * Math.sin(yaw)) / dt;
+    w = wrap(yaw - yawOf(prev.pose.q)) / dt;
+  }
+  plots.push('height', s.t, [s.pose.p[2]]);
+  plots.push('speed', s.t, [v, s.command.v]);
+  plots.push('yaw', s.t, [w, s.command.w]);
+  const offsets = [];
+  for (let i = 0; i < 4; i++) {
+    offsets.push(s.hubs[2 * i + 1].pos - s.hubs[2 * i].pos, s.targets.pos[2 * i + 1] - s.targets.pos[2 * i]);
+  }
+  plots.push('offset', s.t, offsets);
+  $('hud-v').textContent = s.command.v.toFixed(2);
+  $('hud-w').textContent = s.command.w.toFixed(2);
+  $('hud-h').textContent = s.command.h.toFixed(3);
+});
+
+conn.onStream('controller', (c) => {
+  const phases = [];
+  c.names.forEach((name, i) => {
+    if (/phase/.test(name)) phases.push(((c.values[i] % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI));
+  });
+  plots.push('phase', c.t, phases.slice(0, 4));
+});
+
+conn.onStream('event', (e) => {
+  if (e.kind === 'control') takeControlIfFree(e);
+  if (e.kind === 'fault') showError({ code: 'fault', message: `${e.source}: ${e.message}` });
+  if (e.kind === 'controller') refreshControllers().catch(showError);
+});
+
+function takeControlIfFree(event) {
+  if (/released|free/.test(event.message) && page.holder !== 'this page') takeControl();
+}
+
+// Teleoperation.
+teleop.attachKeys(window);
+teleop.attachJoystick($('joystick'), $('knob'));
+teleop.addEventListener('drive', (e) => conn.send('drive', e.detail));
+teleop.addEventListener('estop', () => {
+  conn.send('drive', { v: 0, w: 0, h: teleop.height, mode: teleop.mode });
+  conn.request('sim', { action: 'pause' }).catch(showError);
+  showError({ code: 'estop', message: 'emergency stop: robot stopped and simulation paused' });
+});
+$('estop').addEventListener('click', () => teleop.emergencyStop());
+$('height').addEventListener('input', (e) => {
+  const h = Number(e.target.value);
+  $('height-out').textContent = h.toFixed(3);
+  teleop.setHeight(h);
+});
+for (const radio of document.querySelectorAll('input[name=mode]')) {
+  radio.addEventListener('change', (e) => teleop.setMode(e.target.value));
+}
+$('take-control').addEventListener('click', takeControl);
+$('follow').addEventListener('change', (e) => { view.follow = e.target.checked; });
+
+// Controller panel.
+$('controller-select').addEventListener('change', (e) => buildControllerForm(e.target.value));
+$('controller-apply').addEventListener('click', async () => {
+  const name = $('controller-select').value;
+  const params = {};
+  for (const input of $('controller-form').querySelectorAll('input')) params[input.name] = Number(input.value);
+  try {
+    const change = name === page.controllers?.current ? { params } : { name, params };
+    await conn.request('controller', change);
+    await refreshControllers();
+  } catch (error) {
+    showError(error);
+  }
+});
+
+// Simulation panel.
+const sim = (fields) => conn.request('sim', fields).catch(showError);
+$('sim-pause').addEventListener('click', () => sim({ action: 'pause' }));
+$('sim-resume').addEventListener('click', () => sim({ action: 'resume' }));
+$('sim-step').addEventListener('click', () => sim({ action: 'step', steps: 1 }));
+$('sim-reset').addEventListener('click', () => { view.resetPath(); sim({ action: 'reset' }); });
+$('sim-rate').addEventListener('change', (e) => sim({ action: 'rate', rate: Number(e.target.value) }));
+$('scene-load').addEventListener('click', () => {
+  view.resetPath();
+  conn.request('scene', { name: $('scene-select').value }).catch(showError);
+});
+$('spawn').addEventListener('click', () => {
+  const s = page.lastState;
+  if (!s || !s.pose) return;
+  const yaw = yawOf(s.pose.q);
+  const ahead = 0.6;
+  const p = [s.pose.p[0] + ahead * Math.cos(yaw), s.pose.p[1] + ahead * Math.sin(yaw), 0];
+  const kind = $('spawn-kind').value;
+  const obstacle = { kind, p, yaw };
+  if (kind === 'step') obstacle.size = [0.3, 0.8, 0.05];
+  if (kind === 'pipe') Object.assign(obstacle, { radius: 0.05, length: 1.0 });
+  if (kind === 'rock') Object.assign(obstacle, { size: [0.12, 0.12, 0.06], seed: Math.floor(Math.random() * 1e9) });
+  conn.request('spawn', obstacle).catch(showError);
+});
+let recordingFile = null;
+$('record-start').addEventListener('click', async () => {
+  recordingFile = `page-${new Date().toISOString().replace(/[:.]/g, '-')}.csv`;
+  try {
+    await conn.request('record', { action: 'start', file: recordingFile });
+    $('record-link').hidden = true;
+  } catch (error) {
+    showError(error);
+  }
+});
+$('record-stop').addEventListener('click', async () => {
+  try {
+    const result = await conn.request('record', { action: 'stop' });
+    const file = result.file ?? recordingFile;
+    $('record-link').href = result.url ?? `/data/${encodeURIComponent(file)}`;
+    $('record-link').download = file;
+    $('record-link').textContent = `download ${file}`;
+    $('record-link').hidden = false;
+  } catch (error) {
+    showError(error);
+  }
+});
+
+// Plot controls.
+$('plots-pause').addEventListener('click', (e) => {
+  plots.paused = !plots.paused;
+  e.target.textContent = plots.paused ? 'resume' : 'pause';
+});
+$('plots-window').addEventListener('change', (e) => { plots.windowS = Number(e.target.value); plots.drawFrozen(); });
+$('plots-scroll').addEventListener('input', (e) => { plots.scrollS = Number(e.target.value); plots.drawFrozen(); });
+
+// Rendering: the 3D view every frame, the plots at most 20 times a second.
+let lastPlotDraw = 0;
+function frame(now) {
+  view.render(now);
+  if (now - lastPlotDraw > 50) {
+    plots.draw();
+    lastPlotDraw = now;
+  }
+  requestAnimationFrame(frame);
+}
+const resize = () => { view.resize(); plots.resize(); };
+window.addEventListener('resize', resize);
+resize();
+requestAnimationFrame(frame);
+conn.open();

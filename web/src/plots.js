@@ -1,0 +1,122 @@
+// Live plots over a ring buffer of telemetry samples. The view shows the last
+// `windowS` seconds; pausing freezes the view while samples keep arriving, and the
+// scroll-back slider moves the window into the kept history.
+
+import uPlot from 'uplot';
+import 'uplot/dist/uPlot.min.css';
+
+const HISTORY = 3000; // samples kept per series (60 s at 50 Hz)
+
+class Ring {
+  constructor(size) {
+    this.size = size;
+    this.data = new Float64Array(size);
+    this.count = 0;
+    this.head = 0;
+  }
+  push(x) {
+    this.data[this.head] = x;
+    this.head = (this.head + 1) % this.size;
+    this.count = Math.min(this.count + 1, this.size);
+  }
+  // Oldest to newest.
+  toArray() {
+    const out = new Array(this.count);
+    const start = (this.head - this.count + this.size) % this.size;
+    for (let i = 0; i < this.count; i++) out[i] = this.data[(start + i) % this.size];
+    return out;
+  }
+}
+
+const COLOURS = ['#e6194b', '#3cb44b', '#4363d8', '#f58231', '#911eb4', '#42d4f4', '#f032e6', '#9a6324'];
+
+export class Plot {
+  constructor(container, title, seriesNames, unit) {
+    this.names = seriesNames;
+    this.rings = [new Ring(HISTORY), ...seriesNames.map(() => new Ring(HISTORY))];
+    const series = [{}, ...seriesNames.map((name, i) => ({
+      label: name,
+      stroke: COLOURS[i % COLOURS.length],
+      width: 1.5,
+      dash: name.endsWith('cmd') ? [4, 3] : undefined,
+    }))];
+    this.chart = new uPlot(
+      {
+        title: `${title} [${unit}]`,
+        width: Math.max(container.clientWidth, 280),
+        height: 150,
+        series,
+        scales: { x: { time: false } },
+        axes: [{ label: 't [s]', size: 30 }, { size: 50 }],
+        legend: { live: false },
+        cursor: { drag: { x: false, y: false } },
+      },
+      [[], ...seriesNames.map(() => [])],
+      container,
+    );
+    this.container = container;
+  }
+
+  push(t, values) {
+    this.rings[0].push(t);
+    for (let i = 0; i < this.names.length; i++) this.rings[i + 1].push(values[i] ?? NaN);
+  }
+
+  // `endOffsetS` >= 0 scrolls the window back from the newest sample.
+  draw(windowS, endOffsetS) {
+    const columns = this.rings.map((r) => r.toArray());
+    const t = columns[0];
+    if (t.length < 2) return;
+    const tEnd = t[t.length - 1] - endOffsetS;
+    this.chart.setData(columns, false);
+    this.chart.setScale('x', { min: tEnd - windowS, max: tEnd });
+  }
+
+  resize() {
+    this.chart.setSize({ width: Math.max(this.container.clientWidth, 280), height: 150 });
+  }
+
+  history() {
+    const t = this.rings[0].toArray();
+    return t.length ? t[t.length - 1] - t[0] : 0;
+  }
+}
+
+// The page's plots, fed from `state` and `controller` frames.
+export class Plots {
+  constructor(root) {
+    this.root = root;
+    this.windowS = 10;
+    this.paused = false;
+    this.scrollS = 0;
+    this.plots = {};
+    this.last = null;
+  }
+
+  add(key, title, series, unit) {
+    const div = document.createElement('div');
+    div.className = 'plot';
+    div.dataset.plot = key;
+    this.root.appendChild(div);
+    this.plots[key] = new Plot(div, title, series, unit);
+    return this.plots[key];
+  }
+
+  push(key, t, values) {
+    if (!this.plots[key]) return;
+    this.plots[key].push(t, values);
+  }
+
+  draw() {
+    if (this.paused) return;
+    for (const p of Object.values(this.plots)) p.draw(this.windowS, this.scrollS);
+  }
+
+  drawFrozen() {
+    for (const p of Object.values(this.plots)) p.draw(this.windowS, this.scrollS);
+  }
+
+  resize() {
+    for (const p of Object.values(this.plots)) p.resize();
+  }
+}

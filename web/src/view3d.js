@@ -1,0 +1,261 @@
+// The 3D view: terrain, obstacles and the robot's parts as `get scene` describes them,
+// posed from `state` frames and interpolated at the display's frame rate. World frame
+// z up, x forward at start, as in the simulator.
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+const PATH_POINTS = 20000;
+
+function meshFor(shape, material) {
+  let geometry;
+  switch (shape.shape) {
+    case 'box':
+      geometry = new THREE.BoxGeometry(...shape.size_m);
+      break;
+    case 'sphere':
+      geometry = new THREE.SphereGeometry(shape.radius_m, 24, 16);
+      break;
+    case 'cylinder': {
+      // three's cylinders run along y; the simulator's along z.
+      geometry = new THREE.CylinderGeometry(shape.radius_m, shape.radius_m, shape.length_m, 32);
+      geometry.rotateX(Math.PI / 2);
+      break;
+    }
+    case 'capsule': {
+      geometry = new THREE.CapsuleGeometry(shape.radius_m, shape.length_m, 6, 12);
+      geometry.rotateX(Math.PI / 2);
+      break;
+    }
+    case 'mesh': {
+      geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.Float32BufferAttribute(shape.vertices_m, 3));
+      geometry.setIndex(shape.triangles);
+      geometry.computeVertexNormals();
+      break;
+    }
+    default:
+      return null;
+  }
+  const mesh = new THREE.Mesh(geometry, material);
+  mesh.castShadow = true;
+  mesh.receiveShadow = true;
+  return mesh;
+}
+
+function applyPose(object, p, q) {
+  if (p) object.position.set(p[0], p[1], p[2]);
+  if (q) object.quaternion.set(q[1], q[2], q[3], q[0]); // wire order is w, x, y, z
+}
+
+function heightfieldMesh(t, material) {
+  const [nx, ny] = t.samples;
+  const [dx, dy] = t.spacing_m;
+  const positions = new Float32Array(nx * ny * 3);
+  const colours = new Float32Array(nx * ny * 3);
+  let zmin = Infinity;
+  let zmax = -Infinity;
+  for (const z of t.heights_m) {
+    zmin = Math.min(zmin, z);
+    zmax = Math.max(zmax, z);
+  }
+  const span = Math.max(zmax - zmin, 1e-6);
+  const low = new THREE.Color('#6b5b3e');
+  const high = new THREE.Color('#a9c47f');
+  const c = new THREE.Color();
+  for (let j = 0; j < ny; j++) {
+    for (let i = 0; i < nx; i++) {
+      const k = j * nx + i;
+      const z = t.heights_m[k];
+      positions.set([t.origin_m[0] + i * dx, t.origin_m[1] + j * dy, z], 3 * k);
+      c.copy(low).lerp(high, (z - zmin) / span);
+      colours.set([c.r, c.g, c.b], 3 * k);
+    }
+  }
+  const index = [];
+  for (let j = 0; j + 1 < ny; j++) {
+    for (let i = 0; i + 1 < nx; i++) {
+      const a = j * nx + i;
+      index.push(a, a + 1, a + nx, a + 1, a + nx + 1, a + nx);
+    }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+  geometry.setIndex(index);
+  geometry.computeVertexNormals();
+  material.vertexColors = true;
+  const mesh = new THREE.Mesh(geometry, material);
+  mesh.receiveShadow = true;
+  return mesh;
+}
+
+export class View3D {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.shadowMap.enabled = true;
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color('#dfe8ef');
+    this.camera = new THREE.PerspectiveCamera(50, 1, 0.01, 200);
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(-1.2, -1.2, 0.8);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.target.set(0, 0, 0.1);
+    this.controls.enableDamping = true;
+
+    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+    sun.position.set(-2, -3, 6);
+    sun.castShadow = true;
+    sun.shadow.mapSize.set(2048, 2048);
+    for (const k of ['left', 'bottom']) sun.shadow.camera[k] = -4;
+    for (const k of ['right', 'top']) sun.shadow.camera[k] = 4;
+    this.sun = sun;
+    this.scene.add(sun, sun.target, new THREE.HemisphereLight(0xffffff, 0x806040, 1.0));
+
+    this.world = new THREE.Group();
+    this.robot = new THREE.Group();
+    this.scene.add(this.world, this.robot);
+    this.parts = [];
+    this.previous = null;
+    this.latest = null;
+    this.follow = true;
+
+    const pathGeometry = new THREE.BufferGeometry();
+    pathGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(PATH_POINTS * 3), 3));
+    pathGeometry.setDrawRange(0, 0);
+    this.path = new THREE.Line(pathGeometry, new THREE.LineBasicMaterial({ color: '#d62828' }));
+    this.pathCount = 0;
+    this.scene.add(this.path);
+  }
+
+  clearGroup(group) {
+    for (const child of [...group.children]) {
+      group.remove(child);
+      child.traverse((o) => {
+        if (o.geometry) o.geometry.dispose();
+      });
+    }
+  }
+
+  setScene(description) {
+    this.clearGroup(this.world);
+    this.clearGroup(this.robot);
+    this.parts = [];
+    this.resetPath();
+    const ground = new THREE.MeshStandardMaterial({ color: '#9aa66f', roughness: 0.95 });
+    const terrain = description.terrain ?? { kind: 'plane' };
+    this.sceneName = description.name;
+    if (terrain.kind === 'heightfield') {
+      this.world.add(heightfieldMesh(terrain, ground));
+    } else {
+      const plane = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), ground);
+      plane.receiveShadow = true;
+      this.world.add(plane);
+      const grid = new THREE.GridHelper(60, 120, 0x666666, 0x999999);
+      grid.rotateX(Math.PI / 2);
+      grid.position.z = 0.001;
+      this.world.add(grid);
+    }
+    const rock = new THREE.MeshStandardMaterial({ color: '#8c8c8c', roughness: 0.8, flatShading: true });
+    for (const o of description.obstacles ?? []) {
+      const mesh = meshFor(o, rock);
+      if (!mesh) continue;
+      applyPose(mesh, o.p, o.q);
+      mesh.userData.id = o.id;
+      this.world.add(mesh);
+    }
+    const materials = {
+      chassis: new THREE.MeshStandardMaterial({ color: '#30343f', metalness: 0.3, roughness: 0.5 }),
+      hub: new THREE.MeshStandardMaterial({ color: '#c0c0c0', metalness: 0.6, roughness: 0.4 }),
+      arc: new THREE.MeshStandardMaterial({ color: '#f2a541', roughness: 0.6 }),
+      link: new THREE.MeshStandardMaterial({ color: '#555555' }),
+    };
+    for (const part of description.parts ?? []) {
+      const material = materials[part.kind === 'chassis' ? 'chassis' : part.kind === 'arc' ? 'arc' : 'hub'];
+      const group = new THREE.Group();
+      group.name = part.name;
+      for (const shape of part.shapes ?? []) {
+        const mesh = meshFor(shape, material);
+        if (!mesh) continue;
+        applyPose(mesh, shape.p, shape.q);
+        group.add(mesh);
+      }
+      this.robot.add(group);
+      this.parts.push(group);
+    }
+  }
+
+  resetPath() {
+    this.pathCount = 0;
+    this.path.geometry.setDrawRange(0, 0);
+  }
+
+  // poses: array of [x, y, z, qw, qx, qy, qz], one per part of the scene's robot.
+  // groundZ: height of the ground under the chassis, for drawing the path on it.
+  pushState(t, poses, chassisP, groundZ) {
+    this.previous = this.latest;
+    this.latest = { t, poses, received: performance.now() };
+    if (chassisP && this.pathCount < PATH_POINTS) {
+      const last = this.pathCount > 0 ? this.path.geometry.attributes.position.array.subarray(3 * (this.pathCount - 1), 3 * this.pathCount) : null;
+      if (!last || Math.hypot(chassisP[0] - last[0], chassisP[1] - last[1]) > 0.01) {
+        this.path.geometry.attributes.position.array.set([chassisP[0], chassisP[1], groundZ + 0.004], 3 * this.pathCount);
+        this.pathCount++;
+        this.path.geometry.setDrawRange(0, this.pathCount);
+        this.path.geometry.attributes.position.needsUpdate = true;
+      }
+    }
+  }
+
+  // Interpolates between the two latest states so motion is smooth at any frame rate.
+  pose(now) {
+    if (!this.latest) return;
+    const a = this.previous;
+    const b = this.latest;
+    let s = 1;
+    if (a && b.t > a.t) {
+      const periodMs = Math.max((b.t - a.t) * 1000, 1);
+      s = Math.min((now - b.received) / periodMs, 1);
+    }
+    const qa = new THREE.Quaternion();
+    const qb = new THREE.Quaternion();
+    for (let i = 0; i < this.parts.length && i < b.poses.length; i++) {
+      const pb = b.poses[i];
+      const pa = a && a.poses[i] ? a.poses[i] : pb;
+      // Interpolate from the previous state towards the latest one.
+      const mix = s;
+      this.parts[i].position.set(
+        pa[0] + (pb[0] - pa[0]) * mix,
+        pa[1] + (pb[1] - pa[1]) * mix,
+        pa[2] + (pb[2] - pa[2]) * mix,
+      );
+      qa.set(pa[4], pa[5], pa[6], pa[3]);
+      qb.set(pb[4], pb[5], pb[6], pb[3]);
+      this.parts[i].quaternion.slerpQuaternions(qa, qb, mix);
+    }
+  }
+
+  render(now) {
+    this.pose(now);
+    if (this.follow && this.parts.length) {
+      const chassis = this.parts[0].position;
+      const delta = new THREE.Vector3().subVectors(chassis, this.controls.target);
+      this.controls.target.add(delta);
+      this.camera.position.add(delta);
+      this.sun.position.set(chassis.x - 2, chassis.y - 3, 6);
+      this.sun.target.position.copy(chassis);
+    }
+    this.controls.update();
+    this.renderer.render(this.scene, this.camera);
+  }
+
+  resize() {
+    const w = this.canvas.clientWidth;
+    const h = this.canvas.clientHeight;
+    if (w === 0 || h === 0) return;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+}
