@@ -3,8 +3,9 @@
 #include <pthread.h>
 
 #include <csignal>
-#include <limits>
 #include <iostream>
+#include <limits>
+
 #include <wheg/controllers/host.hpp>
 #include <wheg/engine/scene.hpp>
 #include <wheg/engine/sim_session.hpp>
@@ -31,8 +32,8 @@ engine::ControllerCatalog make_catalog(std::shared_ptr<const controllers::Regist
   for (const auto& plugin : registry->plugins()) {
     ControllerInfo info{plugin.name, plugin.description, {}};
     for (const auto& p : plugin.params) {
-      info.params.push_back({p.name, p.unit, p.description, p.default_value, p.min_value,
-                             p.max_value});
+      info.params.push_back(
+          {p.name, p.unit, p.description, p.default_value, p.min_value, p.max_value});
     }
     catalog.available.push_back(std::move(info));
   }
@@ -45,7 +46,9 @@ engine::ControllerCatalog make_catalog(std::shared_ptr<const controllers::Regist
 
 }  // namespace
 
-const char* cmd_serve_summary() { return "serve the simulation, its websocket API and the page"; }
+const char* cmd_serve_summary() {
+  return "serve the simulation, its websocket API and the page";
+}
 
 int cmd_serve(CommandContext& ctx) {
   auto& args = ctx.args;
@@ -135,13 +138,12 @@ int cmd_serve(CommandContext& ctx) {
                                : server_config.bind_address;
   const auto status = (*session)->status();
   ctx.out << "wheg serve: http://" << host << ":" << *bound << "/  (robot " << status.robot
-          << ", scene " << status.scene << ", controller " << status.controller << ")"
-          << std::endl;
+          << ", scene " << status.scene << ", controller " << status.controller << ")" << std::endl;
 
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);
-  ctx.out << "wheg serve: " << (signal_number == SIGINT ? "SIGINT" : "SIGTERM")
-          << ", stopping" << std::endl;
+  ctx.out << "wheg serve: " << (signal_number == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping"
+          << std::endl;
   server.stop();
   (*session)->stop();
   ctx.out << "wheg serve: stopped" << std::endl;

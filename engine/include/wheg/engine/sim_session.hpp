@@ -45,7 +45,7 @@ struct SimSessionConfig {
   double period_s = 0.02;            // control period (the paper's 50 Hz)
   double rate = 1.0;                 // 1 real time, 0 as fast as possible
   std::uint64_t seed = 1;
-  DriveCommand initial_command{};    // v = w = 0
+  DriveCommand initial_command{};  // v = w = 0
 };
 
 class SimSession final : public Session {
@@ -90,7 +90,7 @@ class SimSession final : public Session {
 
   Expected<Rig> build_rig(Scene scene, std::unique_ptr<Controller> controller,
                           std::optional<RobotStart> start) const;
-  Status install_rig(Rig rig);  // loop thread
+  Status install_rig(Rig rig);                        // loop thread
   Status rebuild_scene(Scene scene, bool keep_pose);  // loop thread
   void run();
   void tick_once();
