@@ -1,6 +1,7 @@
 #include "contacts.hpp"
 
 #include "math.hpp"
+#include "ode_runtime.hpp"
 
 namespace wheg::engine::detail {
 namespace {
@@ -49,8 +50,15 @@ void ContactSolver::on_pair(dGeomID robot_geom, dGeomID static_geom) {
   const auto* rt = static_cast<const GeomTag*>(dGeomGetData(robot_geom));
   const auto* st = static_cast<const GeomTag*>(dGeomGetData(static_geom));
   if (rt == nullptr || st == nullptr) return;
-  const int n = dCollide(robot_geom, static_geom, static_cast<int>(scratch_.size()),
-                         scratch_.data(), sizeof(dContactGeom));
+  int n = 0;
+  if (needs_trimesh_lock(robot_geom, static_geom)) {
+    const std::lock_guard lock(trimesh_collision_mutex());
+    n = dCollide(robot_geom, static_geom, static_cast<int>(scratch_.size()), scratch_.data(),
+                 sizeof(dContactGeom));
+  } else {
+    n = dCollide(robot_geom, static_geom, static_cast<int>(scratch_.size()), scratch_.data(),
+                 sizeof(dContactGeom));
+  }
   if (n <= 0) return;
   dBodyID body = dGeomGetBody(robot_geom);
   const double mu = st->friction >= 0.0 ? st->friction : params_.friction;

@@ -26,4 +26,13 @@ void ensure_ode_thread() {
   thread_local ThreadData data;
 }
 
+std::mutex& trimesh_collision_mutex() {
+  static std::mutex mutex;  // guards ODE's process-wide OPCODE caches, see the header
+  return mutex;
+}
+
+bool needs_trimesh_lock(dGeomID a, dGeomID b) {
+  return dGeomGetClass(a) == dTriMeshClass || dGeomGetClass(b) == dTriMeshClass;
+}
+
 }  // namespace wheg::engine::detail

@@ -405,7 +405,14 @@ double World::probe_ground_m(double x_m, double y_m) const {
   double best = std::nan("");
   for (dGeomID g : impl_->static_world->geoms()) {
     dContactGeom c;
-    if (dCollide(ray, g, 1, &c, sizeof(dContactGeom)) > 0) {
+    int hits = 0;
+    if (detail::needs_trimesh_lock(ray, g)) {
+      const std::lock_guard lock(detail::trimesh_collision_mutex());
+      hits = dCollide(ray, g, 1, &c, sizeof(dContactGeom));
+    } else {
+      hits = dCollide(ray, g, 1, &c, sizeof(dContactGeom));
+    }
+    if (hits > 0) {
       if (!(c.pos[2] <= best)) best = c.pos[2];
     }
   }

@@ -173,5 +173,22 @@ TEST(RunnerEdge, DrivingOffTheTerrainEndsTheTrialWithoutAFault) {
   EXPECT_TRUE(j["scenarios"][0]["trials"][0]["stopped"].is_string());
 }
 
+TEST(RunnerMeshes, TrialsWithTriangleMeshesRunSafelyAndRepeat) {
+  // Mesh trials next to each other and next to a plain one; the same bits for 1 and 2 workers.
+  const auto scenarios = load({"tiny-rocks", "tiny-pass"});
+  std::string dumps[2];
+  for (int jobs : {1, 2}) {
+    RunOptions o;
+    o.jobs = jobs;
+    const RunReport r = run_scenarios(scenarios, o, factory());
+    for (const auto& s : r.scenarios) {
+      for (const auto& t : s.trials) EXPECT_TRUE(t.error.empty()) << t.error;
+    }
+    EXPECT_GT(r.scenarios[0].trials[0].metrics.final_x_m, 0.2);
+    dumps[jobs - 1] = nlohmann::json::parse(summary_json(r))["scenarios"].dump();
+  }
+  EXPECT_EQ(dumps[0], dumps[1]);
+}
+
 }  // namespace
 }  // namespace wheg::engine
