@@ -37,7 +37,7 @@ int cmd_sim(CommandContext& ctx) {
   if (ctx.args.wants_help()) {
     ctx.out
         << "usage: wheg sim [--scene NAME|FILE] [--robot FILE|NAME]\n"
-           "                [--fidelity articulated|reduced] [--axle hinge|bushing]\n"
+           "                [--fidelity articulated|reduced] [--axle automatic|hinge|bushing]\n"
            "                [--duration S] [--v M_S] [--w RAD_S] [--h M]\n"
            "                [--mode legged|rolling] [--seed N]\n"
            "Simulates the scene (default flat; names are in assets/scenes/, see\n"
@@ -86,11 +86,11 @@ int cmd_sim(CommandContext& ctx) {
     options.world.fidelity = *f;
   }
   if (axle_text) {
-    if (*axle_text != "hinge" && *axle_text != "bushing") {
-      return report_bad_input(ctx, "sim", Error{"must be hinge or bushing", "--axle"});
+    const auto axle = engine::parse_axle_model(*axle_text);
+    if (!axle) {
+      return report_bad_input(ctx, "sim", Error{"must be automatic, hinge or bushing", "--axle"});
     }
-    scene.value().physics.axle =
-        *axle_text == "bushing" ? engine::AxleModel::bushing : engine::AxleModel::hinge;
+    scene.value().physics.axle = *axle;
   }
   // Start with the arcs where the drive will hold them.
   engine::RobotStart start = scene->start;
@@ -117,7 +117,6 @@ int cmd_sim(CommandContext& ctx) {
       {"scene", scene->name},
       {"robot", robot->name},
       {"fidelity", engine::to_string(options.world.fidelity)},
-      {"axle", scene->physics.axle == engine::AxleModel::bushing ? "bushing" : "hinge"},
       {"seed", *seed},
       {"step_s", scene->physics.step_s},
       {"command", {{"v_m_s", *v}, {"w_rad_s", *w}, {"h_m", *h}, {"mode", mode_text}}}};
@@ -142,6 +141,7 @@ int cmd_sim(CommandContext& ctx) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const engine::World& world = *backend.world();
+  out["axle"] = engine::to_string(world.scene().physics.axle);  // as resolved by the world
   const auto stats = engine::run_stats(backend.pose_trace(), world.static_geometry(),
                                        robot->wheels[0].p_body_wheel_m[2], kSettle_s);
   const auto pose = world.chassis_pose();

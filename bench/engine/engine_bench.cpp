@@ -89,20 +89,21 @@ void drive(benchmark::State& state, Fidelity fidelity, const char* scene_name, A
   state.counters["contacts"] = static_cast<double>(p.contacts - p0.contacts) / steps;
 }
 
+// The defaults (automatic axle: the bushing for this robot at 1 ms), then the exact hinge.
 void BM_Articulated(benchmark::State& state) {
+  drive(state, Fidelity::articulated, "uniform-2", AxleModel::automatic);
+}
+void BM_ArticulatedHinge(benchmark::State& state) {
   drive(state, Fidelity::articulated, "uniform-2", AxleModel::hinge);
 }
-void BM_ArticulatedBushing(benchmark::State& state) {
-  drive(state, Fidelity::articulated, "uniform-2", AxleModel::bushing);
-}
 void BM_Reduced(benchmark::State& state) {
-  drive(state, Fidelity::reduced, "uniform-2", AxleModel::hinge);
+  drive(state, Fidelity::reduced, "uniform-2", AxleModel::automatic);
 }
 void BM_ArticulatedFlat(benchmark::State& state) {
-  drive(state, Fidelity::articulated, "flat", AxleModel::hinge);
+  drive(state, Fidelity::articulated, "flat", AxleModel::automatic);
 }
 void BM_ReducedFlat(benchmark::State& state) {
-  drive(state, Fidelity::reduced, "flat", AxleModel::hinge);
+  drive(state, Fidelity::reduced, "flat", AxleModel::automatic);
 }
 
 // N workers, each its own world and thread, each simulating the same run; throughput in
@@ -142,14 +143,14 @@ void workers(benchmark::State& state, Fidelity fidelity, AxleModel axle) {
 }
 
 void BM_WorkersArticulated(benchmark::State& state) {
-  workers(state, Fidelity::articulated, AxleModel::hinge);
+  workers(state, Fidelity::articulated, AxleModel::automatic);
 }
 void BM_WorkersReduced(benchmark::State& state) {
-  workers(state, Fidelity::reduced, AxleModel::hinge);
+  workers(state, Fidelity::reduced, AxleModel::automatic);
 }
 
 BENCHMARK(BM_Articulated)->Iterations(500)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ArticulatedBushing)->Iterations(500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ArticulatedHinge)->Iterations(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Reduced)->Iterations(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArticulatedFlat)->Iterations(500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReducedFlat)->Iterations(2000)->Unit(benchmark::kMillisecond);

@@ -41,8 +41,10 @@ PhysicsParams read_physics(JsonReader r) {
   p.gravity_m_s2 = r.number_or("gravity_m_s2", p.gravity_m_s2, Range::closed(0.0, 100.0));
   p.erp = r.number_or("erp", p.erp, Range::closed(0.0, 1.0));
   p.cfm = r.number_or("cfm", p.cfm, Range::closed(0.0, 1.0));
-  p.axle = r.choice_or("axle", "hinge", {"hinge", "bushing"}) == "bushing" ? AxleModel::bushing
-                                                                           : AxleModel::hinge;
+  const std::string axle = r.choice_or("axle", "automatic", {"automatic", "hinge", "bushing"});
+  p.axle = axle == "bushing" ? AxleModel::bushing
+           : axle == "hinge" ? AxleModel::hinge
+                             : AxleModel::automatic;
   p.axle_stiffness_n_m =
       r.number_or("axle_stiffness_n_m", p.axle_stiffness_n_m, {0.0, 1e9, true, false});
   p.axle_damping_n_s_m =

@@ -150,6 +150,14 @@ class World::Impl {
 Status World::Impl::build() {
   detail::ensure_ode_thread();
   h_s = scene.physics.step_s;
+  if (scene.physics.axle == AxleModel::automatic) {
+    // The bushing is about 5x faster and within 1 mm of the hinge (parity_test); a robot or
+    // step it cannot hold stably gets the exact hinge rather than an error.
+    scene.physics.axle =
+        options.fidelity == Fidelity::articulated && check_bushing(robot, scene.physics).ok()
+            ? AxleModel::bushing
+            : AxleModel::hinge;
+  }
   if (options.fidelity == Fidelity::articulated && scene.physics.axle == AxleModel::bushing) {
     if (auto s = check_bushing(robot, scene.physics); !s) return s;
   }

@@ -39,12 +39,13 @@ INSTANTIATE_TEST_SUITE_P(Engine, Parity, ::testing::Values("flat", "uniform-2"),
 namespace wheg::engine::test {
 namespace {
 
-// The opt-in bushing axle (each wheel its own ODE island) against the rigid hinge.
+// The bushing axle (each wheel its own ODE island, the default) against the rigid hinge.
 TEST(AxleBushing, MatchesTheRigidHinge) {
   DriveSpec spec;
   spec.duration_s = 4.0;
   spec.command = {0.2, 0.0, 0.1, WheelMode::legged};
   Scene sc = scene("uniform-2");
+  sc.physics.axle = AxleModel::hinge;
   const auto hinge = drive(sc, spec);
   sc.physics.axle = AxleModel::bushing;
   const auto bushing = drive(sc, spec);
@@ -70,6 +71,29 @@ TEST(AxleBushing, TooStiffForTheStepIsRefused) {
   WorldOptions reduced;
   reduced.fidelity = Fidelity::reduced;
   EXPECT_TRUE(World::create(paper_robot(), sc, reduced).ok());
+}
+
+TEST(AxleAutomatic, TakesTheBushingWhenStableAndTheHingeOtherwise) {
+  Scene sc = scene("flat");
+  ASSERT_EQ(sc.physics.axle, AxleModel::automatic);
+  auto fast = World::create(paper_robot(), sc, {});
+  ASSERT_TRUE(fast.ok()) << fast.error().describe();
+  EXPECT_EQ((*fast)->scene().physics.axle, AxleModel::bushing);
+  // A 10 ms step cannot hold the default bushing stably: the automatic choice falls back to
+  // the hinge instead of refusing the scene; asking for the bushing explicitly is refused.
+  sc.physics.step_s = 0.01;
+  auto coarse = World::create(paper_robot(), sc, {});
+  ASSERT_TRUE(coarse.ok()) << coarse.error().describe();
+  EXPECT_EQ((*coarse)->scene().physics.axle, AxleModel::hinge);
+  sc.physics.axle = AxleModel::bushing;
+  EXPECT_FALSE(World::create(paper_robot(), sc, {}).ok());
+  // The reduced model always has its hinge.
+  sc = scene("flat");
+  WorldOptions reduced;
+  reduced.fidelity = Fidelity::reduced;
+  auto r = World::create(paper_robot(), sc, reduced);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ((*r)->scene().physics.axle, AxleModel::hinge);
 }
 
 }  // namespace

@@ -19,16 +19,37 @@ namespace wheg::engine {
 // How the outer hub is held on the chassis in the articulated model.
 //   hinge:   a rigid hinge (exact; one 164-row constraint system for the whole robot).
 //   bushing: a stiff spring-damper bearing applied explicitly, so that every wheel is its
-//            own ODE island (four 36-row systems; about 7x faster). Stable while the chassis
+//            own ODE island (four 36-row systems; about 5x faster). Stable while the chassis
 //            modes stay below omega h ~ 1.5; World::create refuses stiffer settings.
-enum class AxleModel { hinge, bushing };
+//   automatic (the default): the bushing when its settings are stable for this robot and
+//            step, else the hinge; World::axle() says which was taken.
+enum class AxleModel { automatic, hinge, bushing };
+
+constexpr std::string_view to_string(AxleModel axle) {
+  switch (axle) {
+    case AxleModel::hinge:
+      return "hinge";
+    case AxleModel::bushing:
+      return "bushing";
+    case AxleModel::automatic:
+      break;
+  }
+  return "automatic";
+}
+
+constexpr std::optional<AxleModel> parse_axle_model(std::string_view text) {
+  if (text == "automatic") return AxleModel::automatic;
+  if (text == "hinge") return AxleModel::hinge;
+  if (text == "bushing") return AxleModel::bushing;
+  return std::nullopt;
+}
 
 struct PhysicsParams {
   double step_s = 0.001;       // fixed physics step
   double gravity_m_s2 = 9.81;  // along -z
   double erp = 0.8;            // joint error reduction (0.8 cut the loop error 4x, facts 7)
   double cfm = 1e-9;           // world constraint force mixing (1e-10..1e-5 keeps loops stiff)
-  AxleModel axle = AxleModel::hinge;
+  AxleModel axle = AxleModel::automatic;
   double axle_stiffness_n_m = 2e5;  // bushing: radial and axial
   double axle_damping_n_s_m = 100.0;
   double axle_tilt_stiffness_nm_rad = 400.0;  // bushing: about the two axes across the axle
