@@ -5,9 +5,11 @@
 //   build/<dir>/bench/engine/engine_bench [--benchmark_filter=...]
 //
 // Counters: rtf_cpu = simulated s per thread-CPU s (robust to a busy machine), rtf_wall =
-// simulated s per wall s, us_step = wall us per physics step, overhead_pct = the time
-// outside collide + dWorldStep (controller, actuators, sensors, pose log, bookkeeping) in %
-// of collide + dWorldStep.
+// simulated s per wall s, us_step = wall us per physics step, us_model = the fidelity's own
+// physics around collide + dWorldStep (the reduced model places its 60 arc shapes by the
+// four-bar FK and integrates the offset), overhead_pct = everything else (controller,
+// actuators, sensors, pose log, checks, bookkeeping) in % of model + collide + dWorldStep,
+// outside_step_pct = everything but collide + dWorldStep in % of them.
 
 #include <benchmark/benchmark.h>
 
@@ -80,12 +82,15 @@ void drive(benchmark::State& state, Fidelity fidelity, const char* scene_name, A
   const double sim = rig.backend.world()->time_s() - t0;
   const double steps = static_cast<double>(p.steps - p0.steps);
   const double bare = (p.collide_s - p0.collide_s) + (p.solve_s - p0.solve_s);
+  const double model = p.model_s - p0.model_s;
   state.counters["rtf_cpu"] = sim / cpu;
   state.counters["rtf_wall"] = sim / wall;
   state.counters["us_step"] = 1e6 * wall / steps;
   state.counters["us_collide"] = 1e6 * (p.collide_s - p0.collide_s) / steps;
   state.counters["us_solve"] = 1e6 * (p.solve_s - p0.solve_s) / steps;
-  state.counters["overhead_pct"] = 100.0 * (wall - bare) / bare;
+  state.counters["us_model"] = 1e6 * model / steps;
+  state.counters["overhead_pct"] = 100.0 * (wall - bare - model) / (bare + model);
+  state.counters["outside_step_pct"] = 100.0 * (wall - bare) / bare;
   state.counters["contacts"] = static_cast<double>(p.contacts - p0.contacts) / steps;
 }
 

@@ -259,6 +259,7 @@ Status World::Impl::step() {
     dBodyAddForce(chassis, push_n[0], push_n[1], push_n[2]);
     push_n = {0.0, 0.0, 0.0};
   }
+  const auto t_model = options.profile ? Clock::now() : Clock::time_point{};
   model->before_collide();
   const auto t1 = options.profile ? Clock::now() : Clock::time_point{};
   contacts->collide(robot_space, static_space);
@@ -286,7 +287,9 @@ Status World::Impl::step() {
     a.normal_n += f[2];  // contact normals are close to +z on this ground
     ++a.contacts;
   }
+  const auto t4 = options.profile ? Clock::now() : Clock::time_point{};
   model->after_step(contacts->records());
+  const auto t5 = options.profile ? Clock::now() : Clock::time_point{};
   if (const std::string why = model->check_bodies(); !why.empty()) {
     broken = Error{"simulation diverged at t = " + format_time(t_s) + " s: " + why, "physics"};
     return *broken;
@@ -321,6 +324,7 @@ Status World::Impl::step() {
     ++profile.steps;
     profile.collide_s += std::chrono::duration<double>(t2 - t1).count();
     profile.solve_s += std::chrono::duration<double>(t3 - t2).count();
+    profile.model_s += std::chrono::duration<double>((t1 - t_model) + (t5 - t4)).count();
     profile.total_s += seconds_since(t0);
     profile.contacts += contacts->records().size();
     profile.duplicates = contacts->dropped_duplicates();

@@ -47,6 +47,7 @@ struct StepProfile {
   std::uint64_t steps = 0;
   double collide_s = 0.0;        // space collision and contact joints
   double solve_s = 0.0;          // dWorldStep
+  double model_s = 0.0;          // the fidelity's own physics around them (reduced: arc placement)
   double total_s = 0.0;          // the whole of World::step
   std::uint64_t contacts = 0;    // contact joints made, summed over the steps
   std::uint64_t duplicates = 0;  // near-duplicate contacts dropped, summed
