@@ -11,6 +11,7 @@
 #include <ostream>
 #include <set>
 
+#include <wheg/engine/scene.hpp>
 #include <wheg/hardware/can_bus.hpp>
 #include <wheg/hardware/cansimple.hpp>
 #include <wheg/hardware/clock.hpp>
@@ -18,6 +19,7 @@
 #include <wheg/hardware/slcan.hpp>
 
 #include "command.hpp"
+#include "emu_world.hpp"
 
 namespace wheg::app {
 namespace {
@@ -136,7 +138,7 @@ int cmd_odrive_emu(CommandContext& ctx) {
         << "usage: wheg odrive-emu --can slcan:PATH|slcan:pty|socketcan:IFACE [--axes IDS]\n"
            "         [--firmware 0.5|0.6] [--drop-heartbeat ID[,ID..]] [--axis-error ID:CODE]\n"
            "         [--fault-after S] [--silent-after S] [--uncalibrated] [--watchdog S]\n"
-           "         [--duration S] [--sim SCENE]\n"
+           "         [--duration S] [--sim SCENE [--robot FILE|NAME]]\n"
            "Answers on the bus as ODrive boards would: per-axis state machine, heartbeats every\n"
            "100 ms and encoder estimates every 10 ms, RTR reads, errors, and a first-order motor\n"
            "that tracks Set_Input_Pos through the pos_filter and the velocity limit. It plays\n"
@@ -149,7 +151,11 @@ int cmd_odrive_emu(CommandContext& ctx) {
            "  --uncalibrated     closed loop needs FULL_CALIBRATION_SEQUENCE first\n"
            "  --watchdog S       idle an axis that hears nothing for S seconds (default off)\n"
            "  --duration S       exit after S seconds (default: until ^C)\n"
-           "  --sim SCENE        (not available yet) drive the robot in the physics world\n";
+           "  --sim SCENE        the motors move the robot in the physics world of SCENE (a\n"
+           "                     name in assets/scenes or a file; `flat` built in): encoders\n"
+           "                     report the simulated hubs, and a status line on stderr gives\n"
+           "                     the chassis position every second\n"
+           "  --robot FILE|NAME  the robot of --sim (default: the compiled-in robot)\n";
     return kExitOk;
   }
   const auto can = ctx.args.text("can");
@@ -163,16 +169,30 @@ int cmd_odrive_emu(CommandContext& ctx) {
   auto duration = ctx.args.number_or("duration", 0.0, Range::non_negative());
   const bool uncalibrated = ctx.args.present("uncalibrated");
   const auto sim = ctx.args.text("sim");
+  const std::string robot_spec = ctx.args.text_or("robot", "");
   if (auto s = ctx.args.finish(); !s) return report_bad_input(ctx, "odrive-emu", s.error());
   for (const auto* n : {&fault_after, &silent_after, &watchdog, &duration}) {
     if (!*n) return report_bad_input(ctx, "odrive-emu", n->error());
   }
+  if (!sim && !robot_spec.empty()) {
+    return report_bad_input(ctx, "odrive-emu", Error{"only with --sim", "--robot"});
+  }
+  std::unique_ptr<EmuWorld> world;
   if (sim) {
-    return report_bad_input(
-        ctx, "odrive-emu",
-        Error{"not available yet: moving the robot in the physics world needs the engine's "
-              "motor coupling, which is not built; run without --sim (first-order motors)",
-              "--sim"});
+    auto robot = load_robot(ctx.paths, robot_spec);
+    if (!robot) return report_bad_input(ctx, "odrive-emu", robot.error());
+    auto scene = engine::load_scene_spec(ctx.paths.asset_dir, *sim);
+    if (!scene && *sim == "flat") {  // no assets at hand: the built-in flat ground
+      engine::Scene flat;
+      flat.name = "flat";
+      scene = flat;
+    }
+    if (!scene) {
+      return report_bad_input(ctx, "odrive-emu", Error{scene.error().describe(), "--sim"});
+    }
+    auto made = EmuWorld::create(std::move(robot).value(), std::move(scene).value(), std::nullopt);
+    if (!made) return report_bad_input(ctx, "odrive-emu", made.error());
+    world = std::move(made).value();
   }
   if (!can) return report_bad_input(ctx, "odrive-emu", Error{"is required", "--can"});
   auto spec = hw::parse_bus_spec(*can);
@@ -238,9 +258,11 @@ int cmd_odrive_emu(CommandContext& ctx) {
   config.log_capacity = 0;  // runs for hours: keep counters only
   hw::SteadyClock clock;
   hw::OdriveEmulator emulator(config, clock.now());
+  if (world) emulator.set_plant(world.get());
   ctx.out << "odrive-emu: " << ids->size() << " axes " << hex2(ids->front()) << ".."
           << hex2(ids->back()) << " (" << (ids->size() + 1) / 2 << " boards), firmware "
-          << cs::to_string(*fw) << ", heartbeat 100 ms, encoder 10 ms, on " << where << "\n";
+          << cs::to_string(*fw) << ", heartbeat 100 ms, encoder 10 ms, on " << where
+          << (world ? ", motors in the physics world of --sim " + *sim : std::string()) << "\n";
   ctx.out.flush();
 
   hw::EmulatorRunner runner(emulator, *bus.value(), clock);
@@ -250,6 +272,8 @@ int cmd_odrive_emu(CommandContext& ctx) {
   bool faults_applied = false;
   bool silenced = false;
   bool bus_reported = false;
+  bool world_reported = false;
+  double next_status_s = 1.0;
   while (!signals.wait(50)) {
     const double t_s = hw::ns_to_seconds(clock.now() - start);
     if (*duration > 0.0 && t_s >= *duration) break;
@@ -264,6 +288,22 @@ int cmd_odrive_emu(CommandContext& ctx) {
         emu.set_silent(true);
         ctx.out << "odrive-emu: t=" << seconds(t_s) << " s: silent (transmitting nothing)\n";
         silenced = true;
+      }
+      if (world && t_s >= next_status_s) {
+        next_status_s += 1.0;
+        const BodyPose pose = world->chassis_pose();
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "odrive-emu: sim t=%.3f s x=%.4f m y=%.4f m z=%.4f m motors %s\n",
+                      world->time_s(), pose.p_world_body_m[0], pose.p_world_body_m[1],
+                      pose.p_world_body_m[2], world->motors_on() ? "on" : "idle");
+        ctx.err << line;
+        ctx.err.flush();
+      }
+      if (world && world->error() && !world_reported) {
+        ctx.err << "wheg odrive-emu: the physics world broke: " << world->error()->describe()
+                << " (the robot stays where it was)\n";
+        world_reported = true;
       }
       for (std::size_t i = 0; i < emu.axes().size(); ++i) {
         const auto& a = emu.axes()[i];

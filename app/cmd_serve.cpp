@@ -1,14 +1,19 @@
-// `wheg serve`: the interactive simulation behind the websocket API and the page.
+// `wheg serve`: the interactive simulation (or the real robot, --backend odrive) behind the
+// websocket API and the page.
 
 #include <pthread.h>
 
 #include <csignal>
+#include <functional>
 #include <iostream>
 #include <limits>
 
 #include <wheg/controllers/host.hpp>
 #include <wheg/engine/scene.hpp>
 #include <wheg/engine/sim_session.hpp>
+#include <wheg/hardware/can_bus.hpp>
+#include <wheg/hardware/clock.hpp>
+#include <wheg/hardware/hardware_session.hpp>
 #include <wheg/net/server.hpp>
 
 #include "command.hpp"
@@ -16,19 +21,27 @@
 namespace wheg::app {
 namespace {
 
+namespace hw = wheg::hardware;
+
 constexpr const char* kUsage =
-    "usage: wheg serve [--scene FILE|NAME] [--robot FILE|NAME] [--controller NAME]\n"
-    "                  [--params k=v,...] [--fidelity articulated|reduced] [--seed N]\n"
-    "                  [--bind ADDR] [--port N] [--rate X] [--token T]\n"
+    "usage: wheg serve [--backend sim|odrive] [--robot FILE|NAME] [--controller NAME]\n"
+    "                  [--params k=v,...] [--seed N] [--bind ADDR] [--port N] [--token T]\n"
     "                  [--web DIR] [--data DIR]\n"
+    "  sim (default):  [--scene FILE|NAME] [--fidelity articulated|reduced] [--rate X]\n"
+    "  odrive:         --can slcan:PATH|socketcan:IFACE [--firmware 0.5|0.6] [--rt PRIO]\n"
     "Steps the simulated robot and serves the telemetry page and the websocket API\n"
     "(docs/api.md) on one port. Defaults: the compiled-in robot on flat ground with the\n"
     "kuramoto CPG, 127.0.0.1:8080, real time (--rate 1; 0 runs as fast as possible).\n"
+    "--backend odrive drives the real robot's eight ODrive axes over CAN instead, at 50 Hz\n"
+    "(docs/hardware.md): any fault idles every axis; `sim reset` clears it and re-activates;\n"
+    "scenes, obstacles and recordings are not available; --rt PRIO runs the loop SCHED_FIFO.\n"
     "--token T: only clients that present T may take control. Recordings go to --data\n"
-    "(default ./wheg-data). SIGINT or SIGTERM stop it cleanly.\n";
+    "(default ./wheg-data). SIGINT or SIGTERM stop it cleanly (odrive: every axis IDLE).\n";
 
-engine::ControllerCatalog make_catalog(std::shared_ptr<const controllers::Registry> registry) {
-  engine::ControllerCatalog catalog;
+// The plugin registry as a catalog of either session (both take the same factory).
+template <typename Catalog>
+Catalog make_catalog(std::shared_ptr<const controllers::Registry> registry) {
+  Catalog catalog;
   for (const auto& plugin : registry->plugins()) {
     ControllerInfo info{plugin.name, plugin.description, {}};
     for (const auto& p : plugin.params) {
@@ -37,17 +50,98 @@ engine::ControllerCatalog make_catalog(std::shared_ptr<const controllers::Regist
     }
     catalog.available.push_back(std::move(info));
   }
-  catalog.create = [registry](const std::string& name, const engine::ControllerParams& params,
+  catalog.create = [registry](const std::string& name, const controllers::ParamValues& params,
                               const RobotDescription& robot) {
     return registry->create(name, robot, params);
   };
   return catalog;
 }
 
+// What both backends share: the flags of the server and of the controller.
+struct Common {
+  RobotDescription robot;
+  std::string controller;
+  controllers::ParamValues params;
+  std::uint64_t seed = 1;
+  net::ServerConfig server;
+  std::shared_ptr<const controllers::Registry> registry;
+};
+
+// A running session of either kind, as the server and the shutdown need it.
+struct Running {
+  Session* session = nullptr;
+  std::function<void()> stop;
+};
+
+// Serves `running` until SIGINT or SIGTERM (blocked by the caller before any thread began).
+int serve_until_signal(CommandContext& ctx, Running running, net::ServerConfig server_config,
+                       const sigset_t& stop_signals) {
+  if (!std::filesystem::is_regular_file(server_config.web_root / "index.html")) {
+    ctx.err << "wheg serve: no page at " << server_config.web_root.string()
+            << " (build it with ./dev run); the API works without it\n";
+  }
+  server_config.log = [&ctx](std::string_view line) { ctx.err << "wheg serve: " << line << "\n"; };
+  net::Server server(*running.session, server_config);
+  auto bound = server.start();
+  if (!bound) {
+    running.stop();
+    return report_bad_input(ctx, "serve", bound.error());
+  }
+  const std::string host = server_config.bind_address.find(':') != std::string::npos
+                               ? "[" + server_config.bind_address + "]"
+                               : server_config.bind_address;
+  const auto status = running.session->status();
+  ctx.out << "wheg serve: http://" << host << ":" << *bound << "/  (robot " << status.robot
+          << ", scene " << status.scene << ", controller " << status.controller << ")" << std::endl;
+
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  ctx.out << "wheg serve: " << (signal_number == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping"
+          << std::endl;
+  server.stop();
+  running.stop();
+  ctx.out << "wheg serve: stopped" << std::endl;
+  return kExitOk;
+}
+
+int serve_odrive(CommandContext& ctx, Common common, const std::string& can_text,
+                 const std::string& firmware_text, int rt_priority, const sigset_t& stop_signals) {
+  auto spec = hw::parse_bus_spec(can_text);
+  if (!spec) return report_bad_input(ctx, "serve", Error{spec.error().describe(), "--can"});
+  if (spec->create_pty) {
+    return report_bad_input(
+        ctx, "serve", Error{"slcan:pty is the emulator's; give the path it printed", "--can"});
+  }
+  auto fw = hw::cansimple::parse_firmware(firmware_text);
+  if (!fw) return report_bad_input(ctx, "serve", Error{fw.error().message, "--firmware"});
+  auto bus = hw::open_bus(*spec, hw::BusOpenOptions{});
+  if (!bus) return report_bad_input(ctx, "serve", Error{bus.error().describe(), "--can"});
+  hw::SteadyClock clock;
+
+  hw::HardwareSessionConfig config;
+  config.robot = std::move(common.robot);
+  config.bus_name = bus.value()->describe();
+  config.controller = common.controller;
+  config.params = std::move(common.params);
+  config.seed = common.seed;
+  config.initial_command.h_m = 0.10;
+  config.hardware.firmware = *fw;
+  config.realtime_priority = rt_priority;
+  auto session = hw::HardwareSession::create(
+      std::move(config), make_catalog<hw::ControllerCatalog>(common.registry), *bus.value(), clock);
+  if (!session) return report_bad_input(ctx, "serve", session.error());
+  if (auto s = (*session)->start(); !s) {
+    ctx.err << "wheg serve: the axes did not activate: " << s.error().describe()
+            << "\nwheg serve: serving anyway, faulted; `sim reset` tries again\n";
+  }
+  Running running{session->get(), [&session] { (*session)->stop(); }};
+  return serve_until_signal(ctx, running, common.server, stop_signals);
+}
+
 }  // namespace
 
 const char* cmd_serve_summary() {
-  return "serve the simulation, its websocket API and the page";
+  return "serve the simulation (or the robot), its websocket API and the page";
 }
 
 int cmd_serve(CommandContext& ctx) {
@@ -56,48 +150,96 @@ int cmd_serve(CommandContext& ctx) {
     ctx.out << kUsage;
     return kExitOk;
   }
-  const std::string scene_spec = args.text_or("scene", "flat");
+  const std::string backend = args.text_or("backend", "sim");
+  const auto scene_spec = args.text("scene");
   const std::string robot_spec = args.text_or("robot", "");
   const std::string controller = args.text_or("controller", "kuramoto");
   const std::string params_text = args.text_or("params", "");
-  const std::string fidelity_text = args.text_or("fidelity", "");
+  const auto fidelity_text = args.text("fidelity");
+  const auto can_text = args.text("can");
+  const auto firmware_text = args.text("firmware");
   auto seed = args.integer_or("seed", 1, 0, std::numeric_limits<long long>::max());
   net::ServerConfig server_config;
   server_config.bind_address = args.text_or("bind", "127.0.0.1");
   auto port = args.integer_or("port", 8080, 0, 65535);
+  const bool rate_given = args.present("rate");
   auto rate = args.number_or("rate", 1.0, Range::closed(0.0, 1000.0));
+  auto rt = args.integer_or("rt", 0, 0, 99);
   server_config.token = args.text_or("token", "");
   server_config.web_root = args.text_or("web", WHEG_WEB_ROOT);
   const std::filesystem::path data_dir = args.text_or("data", "wheg-data");
+  server_config.data_root = data_dir;
   if (auto s = args.finish(); !s) return report_bad_input(ctx, "serve", s.error());
   if (!seed) return report_bad_input(ctx, "serve", seed.error());
   if (!port) return report_bad_input(ctx, "serve", port.error());
   if (!rate) return report_bad_input(ctx, "serve", rate.error());
+  if (!rt) return report_bad_input(ctx, "serve", rt.error());
   server_config.port = static_cast<std::uint16_t>(*port);
+  const bool odrive = backend == "odrive";
+  if (!odrive && backend != "sim") {
+    return report_bad_input(ctx, "serve", Error{"must be sim or odrive", "--backend"});
+  }
+  // Flags of the other backend are refused rather than silently ignored.
+  const std::pair<bool, const char*> misplaced[] = {
+      {odrive && scene_spec.has_value(), "--scene"},
+      {odrive && fidelity_text.has_value(), "--fidelity"},
+      {odrive && rate_given, "--rate"},
+      {!odrive && can_text.has_value(), "--can"},
+      {!odrive && firmware_text.has_value(), "--firmware"},
+      {!odrive && *rt != 0, "--rt"}};
+  for (const auto& [bad, flag] : misplaced) {
+    if (bad) {
+      return report_bad_input(
+          ctx, "serve",
+          Error{std::string("only with --backend ") + (odrive ? "sim" : "odrive"), flag});
+    }
+  }
+  if (odrive && !can_text) {
+    return report_bad_input(ctx, "serve",
+                            Error{"is required with --backend odrive (slcan:PATH or "
+                                  "socketcan:IFACE)",
+                                  "--can"});
+  }
 
   auto robot = load_robot(ctx.paths, robot_spec);
   if (!robot) return report_bad_input(ctx, "serve", robot.error());
-  auto scene = engine::load_scene_spec(ctx.paths.asset_dir, scene_spec);
-  if (!scene && scene_spec == "flat") {  // no assets at hand: the built-in flat ground
+  auto params = controllers::parse_param_list(params_text);
+  if (!params) return report_bad_input(ctx, "serve", params.error());
+  auto registry = std::make_shared<const controllers::Registry>(
+      controllers::Registry::scan(ctx.paths.plugin_dirs));
+  for (const auto& refused : registry->refused()) {
+    ctx.err << "wheg serve: plugin refused: " << refused.describe() << "\n";
+  }
+
+  // Block the stop signals before any thread starts so that every thread inherits the mask
+  // and only sigwait sees them.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  if (odrive) {
+    Common common{std::move(robot).value(),          controller,    std::move(params).value(),
+                  static_cast<std::uint64_t>(*seed), server_config, registry};
+    return serve_odrive(ctx, std::move(common), *can_text, firmware_text.value_or("0.5"), *rt,
+                        stop_signals);
+  }
+
+  const std::string scene_name = scene_spec.value_or("flat");
+  auto scene = engine::load_scene_spec(ctx.paths.asset_dir, scene_name);
+  if (!scene && scene_name == "flat") {  // no assets at hand: the built-in flat ground
     engine::Scene flat;
     flat.name = "flat";
     scene = flat;
   }
   if (!scene) return report_bad_input(ctx, "serve", scene.error());
-  auto params = controllers::parse_param_list(params_text);
-  if (!params) return report_bad_input(ctx, "serve", params.error());
   std::optional<engine::Fidelity> fidelity;
-  if (!fidelity_text.empty()) {
-    fidelity = engine::parse_fidelity(fidelity_text);
+  if (fidelity_text) {
+    fidelity = engine::parse_fidelity(*fidelity_text);
     if (!fidelity) {
       return report_bad_input(ctx, "serve", Error{"must be articulated or reduced", "--fidelity"});
     }
-  }
-
-  auto registry = std::make_shared<const controllers::Registry>(
-      controllers::Registry::scan(ctx.paths.plugin_dirs));
-  for (const auto& refused : registry->refused()) {
-    ctx.err << "wheg serve: plugin refused: " << refused.describe() << "\n";
   }
   engine::SimSessionConfig config;
   config.robot = std::move(robot).value();
@@ -110,44 +252,12 @@ int cmd_serve(CommandContext& ctx) {
   config.rate = *rate;
   config.seed = static_cast<std::uint64_t>(*seed);
   config.initial_command.h_m = 0.10;
-  auto session = engine::SimSession::create(std::move(config), make_catalog(registry));
+  auto session = engine::SimSession::create(std::move(config),
+                                            make_catalog<engine::ControllerCatalog>(registry));
   if (!session) return report_bad_input(ctx, "serve", session.error());
-
-  // Block the stop signals before any thread starts so that every thread inherits the mask
-  // and only sigwait below sees them.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-
-  if (!std::filesystem::is_regular_file(server_config.web_root / "index.html")) {
-    ctx.err << "wheg serve: no page at " << server_config.web_root.string()
-            << " (build it with ./dev run); the API works without it\n";
-  }
-  server_config.log = [&ctx](std::string_view line) { ctx.err << "wheg serve: " << line << "\n"; };
   (*session)->start();
-  net::Server server(**session, server_config);
-  auto bound = server.start();
-  if (!bound) {
-    (*session)->stop();
-    return report_bad_input(ctx, "serve", bound.error());
-  }
-  const std::string host = server_config.bind_address.find(':') != std::string::npos
-                               ? "[" + server_config.bind_address + "]"
-                               : server_config.bind_address;
-  const auto status = (*session)->status();
-  ctx.out << "wheg serve: http://" << host << ":" << *bound << "/  (robot " << status.robot
-          << ", scene " << status.scene << ", controller " << status.controller << ")" << std::endl;
-
-  int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
-  ctx.out << "wheg serve: " << (signal_number == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping"
-          << std::endl;
-  server.stop();
-  (*session)->stop();
-  ctx.out << "wheg serve: stopped" << std::endl;
-  return kExitOk;
+  Running running{session->get(), [&session] { (*session)->stop(); }};
+  return serve_until_signal(ctx, running, server_config, stop_signals);
 }
 
 }  // namespace wheg::app

@@ -4,4 +4,4 @@ file(GLOB hardware_sources CONFIGURE_DEPENDS src/*.cpp)
 wheg_library(hardware
   SOURCES ${hardware_sources}
   PUBLIC_DEPS wheg::core wheg::robot
-  DEPS Threads::Threads)
+  DEPS Threads::Threads nlohmann_json::nlohmann_json)

@@ -89,6 +89,11 @@ void OdriveEmulator::disarm(EmulatedAxis& a, std::uint32_t error, Nanoseconds no
   set_state(a, cs::axis_state::idle, now);
 }
 
+void OdriveEmulator::set_plant(AxisPlant* plant) {
+  plant_ = plant;
+  if (plant_ != nullptr) plant_->attach(axes_);
+}
+
 void OdriveEmulator::drop_heartbeats(std::uint8_t node_id, bool drop) {
   if (auto* a = find(node_id)) a->drop_heartbeats = drop;
 }
@@ -299,8 +304,9 @@ void OdriveEmulator::advance_to(Nanoseconds now, CanBus& out) {
     const Nanoseconds t = std::min(sim_t_ + step, now);
     const double dt = ns_to_seconds(t - sim_t_);
     sim_t_ = t;
+    for (auto& a : axes_) integrate(a, dt);
+    if (plant_ != nullptr) plant_->step(axes_, dt);
     for (auto& a : axes_) {
-      integrate(a, dt);
       if ((a.state == cs::axis_state::full_calibration_sequence ||
            a.state == cs::axis_state::motor_calibration ||
            a.state == cs::axis_state::encoder_offset_calibration) &&

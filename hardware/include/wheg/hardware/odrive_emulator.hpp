@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -74,6 +75,19 @@ struct EmulatedAxis {
   std::uint64_t estimates_sent = 0;
 };
 
+// What the motors move, when it is more than their own rotor: without a plant the first-order
+// motor model is the whole story; with one (the robot in a physics world, app/emu_world.cpp)
+// the plant sees every motor step's setpoints and states and overwrites the measured motion
+// (pos_rev, vel_rev_s), which the encoder estimates then report.
+class AxisPlant {
+ public:
+  virtual ~AxisPlant() = default;
+  // Once, when installed: set the axes' initial positions (where the load starts).
+  virtual void attach(std::span<EmulatedAxis> axes) = 0;
+  // After the motor model advanced every axis by dt_s (at most EmulatorConfig::step_s).
+  virtual void step(std::span<EmulatedAxis> axes, double dt_s) = 0;
+};
+
 struct ReceivedCommand {
   Nanoseconds t{0};
   cansimple::Message message{};
@@ -100,6 +114,8 @@ class OdriveEmulator {
   void raise_error(std::uint8_t node_id, std::uint32_t code, Nanoseconds now);
   // Transmits nothing (a board whose CAN transmitter died); still obeys what it receives.
   void set_silent(bool silent) { silent_ = silent; }
+  // Installs a load (null: none); the plant must outlive its use here. Calls attach().
+  void set_plant(AxisPlant* plant);
   bool silent() const { return silent_; }
 
   const EmulatorConfig& config() const { return config_; }
@@ -130,6 +146,7 @@ class OdriveEmulator {
   std::vector<EmulatedAxis> axes_;
   Nanoseconds sim_t_{0};
   bool silent_ = false;
+  AxisPlant* plant_ = nullptr;
   std::vector<ReceivedCommand> log_;
   std::uint64_t frames_sent_ = 0;
   std::uint64_t commands_ = 0;

@@ -1,0 +1,453 @@
+#include <chrono>
+#include <future>
+#include <nlohmann/json.hpp>
+
+#include <wheg/hardware/hardware_session.hpp>
+#include <wheg/hardware/realtime.hpp>
+#include <wheg/robot/height_extension.hpp>
+
+namespace wheg::hardware {
+namespace {
+
+constexpr const char* kNotHere = "not available with the odrive backend";
+
+}  // namespace
+
+HardwareSession::HardwareSession(HardwareSessionConfig config, ControllerCatalog catalog,
+                                 RobotParts parts, CanBus& bus, Clock& clock)
+    : config_(std::move(config)),
+      catalog_(std::move(catalog)),
+      parts_(std::move(parts)),
+      clock_(clock),
+      backend_(config_.robot, bus, clock, config_.hardware),
+      mailbox_(config_.initial_command) {
+  scene_json_ = hardware_scene_json(parts_, "hardware (" + config_.bus_name + ")", 1);
+}
+
+Expected<std::unique_ptr<HardwareSession>> HardwareSession::create(HardwareSessionConfig config,
+                                                                   ControllerCatalog catalog,
+                                                                   CanBus& bus, Clock& clock) {
+  if (!(config.period_s > 0.0)) return Error{"must be > 0", "period_s"};
+  if (!catalog.create) return Error{"no controller factory", "controller"};
+  auto parts = RobotParts::build(config.robot);
+  if (!parts) return parts.error();
+  auto controller = catalog.create(config.controller, config.params, config.robot);
+  if (!controller) return controller.error();
+  std::unique_ptr<HardwareSession> session(new HardwareSession(
+      std::move(config), std::move(catalog), std::move(parts).value(), bus, clock));
+  session->controller_ = std::move(controller).value();
+  session->controller_name_ = session->config_.controller;
+  session->controller_params_ = session->config_.params;
+  if (auto s = session->backend_.configure(); !s) return s.error();
+  return session;
+}
+
+HardwareSession::~HardwareSession() {
+  stop();
+}
+
+// ---- the loop thread ---------------------------------------------------------------------
+
+Status HardwareSession::activate(std::unique_ptr<Controller> controller) {
+  backend_.clear_fault();
+  auto loop = std::make_unique<ControlLoop>(backend_, *controller, config_.period_s);
+  const Status started = loop->start(config_.seed);
+  loop_ = std::move(loop);
+  controller_ = std::move(controller);
+  const auto names = controller_->state_names();
+  state_names_ = std::make_shared<const std::vector<std::string>>(names.begin(), names.end());
+  fault_reported_ = false;
+  window_start_ = clock_.now();
+  window_ticks_ = 0;
+  if (!started) {
+    note_fault();
+  } else {
+    std::lock_guard lock(mutex_);
+    fault_.reset();
+    paused_ = false;
+  }
+  publish_snapshot();
+  return started;
+}
+
+void HardwareSession::note_fault() {
+  // The backend's own reason names the event and the axis; a controller fault or a failed
+  // activation is only known to the loop.
+  std::string cause = backend_.fault_reason();
+  std::string source = "hardware";
+  if (const auto& f = loop_->fault()) {
+    if (cause.empty()) cause = f->source + ": " + f->message;
+    source = f->source;
+  }
+  if (cause.empty()) cause = "stopped";
+  {
+    std::lock_guard lock(mutex_);
+    fault_ = cause + "; all axes commanded IDLE";
+  }
+  if (!fault_reported_) {
+    fault_reported_ = true;
+    events_.push(loop_->last().state.t_s, EventKind::fault, source,
+                 cause + " (all axes IDLE; sim reset clears the fault and re-activates)");
+  }
+}
+
+void HardwareSession::tick_once() {
+  const auto take = mailbox_.take(std::chrono::steady_clock::now());
+  deadman_stopped_ = take.deadman_stopped;
+  if (take.deadman_tripped) {
+    // On the real robot a silent operator is a fault like any other (issue 8's safety
+    // list): every axis to IDLE now, and it stays so until a sim reset.
+    events_.push(loop_->last().state.t_s, EventKind::deadman, "loop",
+                 "no drive command within the deadman time: all axes IDLE");
+    if (!loop_->faulted()) emergency_stop("deadman: no drive command within deadman_s");
+  }
+  if (loop_->faulted()) {
+    // Idle: keep draining the bus (so it never fills) at the control period.
+    RobotState ignored;
+    (void)backend_.read(ignored);
+    clock_.sleep_until(clock_.now() + seconds_to_ns(config_.period_s));
+    return;
+  }
+  if (auto s = loop_->tick(take.command); !s) note_fault();
+  ++window_ticks_;
+}
+
+void HardwareSession::publish_snapshot() {
+  auto snap = std::make_shared<Snapshot>();
+  const TickRecord& last = loop_->last();
+  snap->seq = last.seq;
+  snap->state = last.state;
+  snap->command = last.command;
+  snap->deadman_stopped = deadman_stopped_;
+  snap->targets = last.targets;
+  snap->controller_state_names = state_names_;
+  const auto values = controller_->state_values();
+  snap->controller_state_values.assign(values.begin(), values.end());
+  parts_.poses(last.state.hubs, last.command.h_m, part_poses_);
+  snap->parts = part_poses_;
+  snap->scene_revision = 1;
+  snap->rate = 1.0;
+  std::lock_guard lock(mutex_);
+  snap->controller = controller_name_;
+  snap->real_time_factor = rtf_;
+  snap->paused = paused_;
+  snapshot_.publish(std::move(snap));
+}
+
+void HardwareSession::run() {
+  if (config_.realtime_priority > 0) {
+    if (auto s = make_this_thread_realtime(config_.realtime_priority); !s) {
+      events_.push(0.0, EventKind::info, "loop", "normal priority: " + s.error().describe());
+    }
+  }
+  window_start_ = clock_.now();
+  window_ticks_ = 0;
+  for (;;) {
+    std::deque<std::function<void()>> tasks;
+    {
+      std::lock_guard lock(mutex_);
+      if (stopping_) return;
+      tasks.swap(tasks_);
+    }
+    for (auto& task : tasks) task();
+    tick_once();
+    publish_snapshot();
+    const Nanoseconds now = clock_.now();
+    const double window_s = ns_to_seconds(now - window_start_);
+    if (window_s >= 0.5) {
+      std::lock_guard lock(mutex_);
+      rtf_ = static_cast<double>(window_ticks_) * config_.period_s / window_s;
+      window_start_ = now;
+      window_ticks_ = 0;
+    }
+  }
+}
+
+Status HardwareSession::start() {
+  if (thread_.joinable()) return {};
+  auto controller = std::move(controller_);
+  if (!controller) {
+    auto created = catalog_.create(controller_name_, controller_params_, config_.robot);
+    if (!created) return created.error();
+    controller = std::move(created).value();
+  }
+  const Status activated = activate(std::move(controller));
+  thread_ = std::thread([this] { run(); });
+  return activated;
+}
+
+void HardwareSession::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  backend_.stop();
+}
+
+Status HardwareSession::call(std::function<Status()> task) {
+  if (!thread_.joinable()) return task();  // not started: the caller owns the loop
+  auto promise = std::make_shared<std::promise<Status>>();
+  auto future = promise->get_future();
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return Error{"the session is stopping", ""};
+    tasks_.push_back([task = std::move(task), promise] { promise->set_value(task()); });
+  }
+  wake_.notify_all();
+  return future.get();
+}
+
+// ---- fast paths --------------------------------------------------------------------------
+
+DriveLimits HardwareSession::drive_limits() const {
+  DriveLimits limits;
+  double h_min = 0.0;
+  double h_max = 1.0;
+  for (const auto& w : config_.robot.wheels) {
+    const auto range = kin::height_range(w.four_bar, w.n_arcs);
+    h_min = std::max(h_min, range.min_m);
+    h_max = std::min(h_max, range.max_m);
+  }
+  limits.h_min_m = h_min;
+  limits.h_max_m = h_max;
+  return limits;
+}
+
+Status HardwareSession::drive(const DriveRequest& request) {
+  mailbox_.post(request);  // while faulted it waits for the reset, which stops it first
+  return {};
+}
+
+std::shared_ptr<const Snapshot> HardwareSession::latest() const {
+  return snapshot_.load();
+}
+
+EventBatch HardwareSession::events_after(std::uint64_t after_seq, std::size_t max_count) const {
+  return events_.after(after_seq, max_count);
+}
+
+void HardwareSession::publish_event(EventKind kind, std::string source, std::string message) {
+  if (kind == EventKind::control) mailbox_.stop_now();  // the operator changed: stop first
+  const auto snap = snapshot_.load();
+  events_.push(snap ? snap->state.t_s : 0.0, kind, std::move(source), std::move(message));
+}
+
+bool HardwareSession::faulted_locked() const {
+  return fault_.has_value() || backend_.faulted();
+}
+
+SessionStatus HardwareSession::status_locked() const {
+  SessionStatus s;
+  if (const auto snap = snapshot_.load()) {
+    s.t_s = snap->state.t_s;
+    s.seq = snap->seq;
+  }
+  s.period_s = config_.period_s;
+  s.paused = paused_;
+  s.rate = 1.0;
+  s.real_time_factor = rtf_;
+  s.robot = config_.robot.name;
+  s.scene = "hardware (" + config_.bus_name + ")";
+  s.controller = controller_name_;
+  s.faulted = faulted_locked();
+  if (fault_) {
+    s.fault = *fault_;
+  } else if (s.faulted) {
+    s.fault = backend_.fault_reason() + "; all axes commanded IDLE";
+  }
+  return s;
+}
+
+SessionStatus HardwareSession::status() const {
+  std::lock_guard lock(mutex_);
+  return status_locked();
+}
+
+void HardwareSession::emergency_stop(std::string_view reason) {
+  backend_.emergency_stop(reason);
+  events_.push(status().t_s, EventKind::info, "session",
+               "emergency stop: " + std::string(reason) + ": IDLE sent to all axes");
+}
+
+// ---- requests ----------------------------------------------------------------------------
+
+Expected<SessionStatus> HardwareSession::sim(const SimAction& action) {
+  switch (action.kind) {
+    case SimActionKind::pause: {
+      // The page's emergency stop (a zero drive, then pause): on hardware, IDLE at once.
+      {
+        std::lock_guard lock(mutex_);
+        paused_ = true;
+      }
+      emergency_stop("sim pause (e-stop)");
+      return status();
+    }
+    case SimActionKind::resume: {
+      std::lock_guard lock(mutex_);
+      if (faulted_locked()) {
+        return Error{"the robot is stopped (" + status_locked().fault +
+                         "); sim reset clears the fault and re-activates the axes",
+                     "action"};
+      }
+      paused_ = false;
+      return status_locked();
+    }
+    case SimActionKind::step:
+      return Error{std::string(kNotHere) + ": the robot runs in real time", "action"};
+    case SimActionKind::rate:
+      if (action.rate != 1.0) {
+        return Error{"must be 1: the odrive backend runs in real time only", "rate"};
+      }
+      return status();
+    case SimActionKind::reset: {
+      auto s = call([this, seed = action.seed]() -> Status {
+        if (seed) config_.seed = *seed;
+        mailbox_.stop_now();
+        std::string name;
+        ControllerParams params;
+        {
+          std::lock_guard lock(mutex_);
+          name = controller_name_;
+          params = controller_params_;
+        }
+        auto controller = catalog_.create(name, params, config_.robot);
+        if (!controller) return controller.error();
+        return activate(std::move(controller).value());
+      });
+      if (!s) return s.error();
+      events_.push(0.0, EventKind::sim, "sim",
+                   "reset: fault cleared, every axis in CLOSED_LOOP_CONTROL");
+      return status();
+    }
+  }
+  return Error{"unknown action", "action"};
+}
+
+ControllerList HardwareSession::controllers() const {
+  ControllerList list;
+  list.available = catalog_.available;
+  std::lock_guard lock(mutex_);
+  list.current = controller_name_;
+  for (const auto& info : catalog_.available) {
+    if (info.name != list.current) continue;
+    for (const auto& p : info.params) {
+      auto it = controller_params_.find(p.name);
+      list.values.push_back(
+          {p.name, it != controller_params_.end() ? it->second : p.default_value});
+    }
+  }
+  return list;
+}
+
+Expected<ControllerList> HardwareSession::change_controller(const ControllerChange& change) {
+  std::string current;
+  ControllerParams params;
+  {
+    std::lock_guard lock(mutex_);
+    if (faulted_locked()) {
+      return Error{"the robot is stopped (" + status_locked().fault + "); sim reset first", "name"};
+    }
+    current = controller_name_;
+    params = controller_params_;
+  }
+  const std::string name = change.name.value_or(current);
+  const ControllerInfo* info = nullptr;
+  for (const auto& c : catalog_.available) {
+    if (c.name == name) info = &c;
+  }
+  if (info == nullptr) return Error{"no controller of that name is installed", "name"};
+  if (name != current) params.clear();
+  for (const auto& p : change.params) {
+    const ParamSpec* spec = nullptr;
+    for (const auto& s : info->params) {
+      if (s.name == p.name) spec = &s;
+    }
+    if (spec == nullptr) return Error{"unknown parameter of " + name, "params." + p.name};
+    if (!(p.value >= spec->min && p.value <= spec->max)) {
+      return Error{"must be in [" + std::to_string(spec->min) + ", " + std::to_string(spec->max) +
+                       "] " + spec->unit,
+                   "params." + p.name};
+    }
+    params[p.name] = p.value;
+  }
+  auto created = catalog_.create(name, params, config_.robot);
+  if (!created) return created.error();
+  auto controller = std::make_shared<std::unique_ptr<Controller>>(std::move(created).value());
+  auto s = call([this, controller, name, params]() -> Status {
+    if (loop_->faulted()) return Error{"the robot is stopped; sim reset first", "name"};
+    // The backend stays active: the new controller starts from the measured hubs.
+    auto loop = std::make_unique<ControlLoop>(backend_, **controller, config_.period_s);
+    if (auto r = loop->resume(config_.seed); !r) return r;
+    loop_ = std::move(loop);
+    controller_ = std::move(*controller);
+    const auto names = controller_->state_names();
+    state_names_ = std::make_shared<const std::vector<std::string>>(names.begin(), names.end());
+    {
+      std::lock_guard lock(mutex_);
+      controller_name_ = name;
+      controller_params_ = params;
+    }
+    publish_snapshot();
+    return {};
+  });
+  if (!s) return s.error();
+  events_.push(status().t_s, EventKind::controller, "session", "controller " + name);
+  return controllers();
+}
+
+std::vector<std::string> HardwareSession::scenes() const {
+  return {};
+}
+
+Status HardwareSession::load_scene(const SceneSource&) {
+  return Error{std::string(kNotHere) + " (the real robot has no scene to load)", "op"};
+}
+
+Expected<std::string> HardwareSession::spawn(const wheg::ObstacleSpec&) {
+  return Error{std::string(kNotHere) + " (obstacles exist only in the simulation)", "op"};
+}
+
+Status HardwareSession::remove(std::string_view) {
+  return Error{std::string(kNotHere) + " (obstacles exist only in the simulation)", "op"};
+}
+
+std::string HardwareSession::scene_json() const {
+  return scene_json_;
+}
+
+std::string HardwareSession::robot_json() const {
+  const auto& r = config_.robot;
+  nlohmann::json wheels = nlohmann::json::array();
+  for (const auto& w : r.wheels) {
+    const auto& fb = w.four_bar;
+    wheels.push_back({{"name", w.name},
+                      {"p_body_wheel_m", w.p_body_wheel_m},
+                      {"n_arcs", w.n_arcs},
+                      {"four_bar",
+                       {{"AB_m", fb.AB_m},
+                        {"CB_m", fb.CB_m},
+                        {"DC_m", fb.DC_m},
+                        {"DA_m", fb.DA_m},
+                        {"AP_m", fb.AP_m},
+                        {"tip_radius_m", fb.tip_radius_m},
+                        {"alpha_AB_rad", fb.alpha_AB_rad}}}});
+  }
+  const auto limits = drive_limits();
+  return nlohmann::json{{"name", r.name},
+                        {"summary", r.summary},
+                        {"total_mass_kg", r.total_mass_kg()},
+                        {"wheel_base_m", r.wheel_base_m},
+                        {"track_width_m", r.track_width_m},
+                        {"height_range_m", {limits.h_min_m, limits.h_max_m}},
+                        {"wheels", wheels},
+                        {"assumptions", r.assumptions}}
+      .dump();
+}
+
+Expected<RecordInfo> HardwareSession::record(const RecordRequest&) {
+  return Error{std::string(kNotHere) + " (the CSV recorder is the engine's)", "op"};
+}
+
+}  // namespace wheg::hardware
