@@ -5,6 +5,7 @@
 #include <wheg/hardware/hardware_session.hpp>
 #include <wheg/hardware/realtime.hpp>
 #include <wheg/robot/height_extension.hpp>
+#include <wheg/robot/robot_json.hpp>
 
 namespace wheg::hardware {
 namespace {
@@ -203,15 +204,9 @@ Status HardwareSession::call(std::function<Status()> task) {
 
 DriveLimits HardwareSession::drive_limits() const {
   DriveLimits limits;
-  double h_min = 0.0;
-  double h_max = 1.0;
-  for (const auto& w : config_.robot.wheels) {
-    const auto range = kin::height_range(w.four_bar, w.n_arcs);
-    h_min = std::max(h_min, range.min_m);
-    h_max = std::min(h_max, range.max_m);
-  }
-  limits.h_min_m = h_min;
-  limits.h_max_m = h_max;
+  const kin::HeightRange range = kin::height_range(config_.robot);
+  limits.h_min_m = range.min_m;
+  limits.h_max_m = range.max_m;
   return limits;
 }
 
@@ -418,32 +413,7 @@ std::string HardwareSession::scene_json() const {
 }
 
 std::string HardwareSession::robot_json() const {
-  const auto& r = config_.robot;
-  nlohmann::json wheels = nlohmann::json::array();
-  for (const auto& w : r.wheels) {
-    const auto& fb = w.four_bar;
-    wheels.push_back({{"name", w.name},
-                      {"p_body_wheel_m", w.p_body_wheel_m},
-                      {"n_arcs", w.n_arcs},
-                      {"four_bar",
-                       {{"AB_m", fb.AB_m},
-                        {"CB_m", fb.CB_m},
-                        {"DC_m", fb.DC_m},
-                        {"DA_m", fb.DA_m},
-                        {"AP_m", fb.AP_m},
-                        {"tip_radius_m", fb.tip_radius_m},
-                        {"alpha_AB_rad", fb.alpha_AB_rad}}}});
-  }
-  const auto limits = drive_limits();
-  return nlohmann::json{{"name", r.name},
-                        {"summary", r.summary},
-                        {"total_mass_kg", r.total_mass_kg()},
-                        {"wheel_base_m", r.wheel_base_m},
-                        {"track_width_m", r.track_width_m},
-                        {"height_range_m", {limits.h_min_m, limits.h_max_m}},
-                        {"wheels", wheels},
-                        {"assumptions", r.assumptions}}
-      .dump();
+  return robot_to_json(config_.robot).dump();
 }
 
 Expected<RecordInfo> HardwareSession::record(const RecordRequest&) {

@@ -1,3 +1,4 @@
+#include <algorithm>
 // The stance of one tip at constant wheel-centre height: the tip centre runs along the line
 // y = -(h - r_tip) while its direction from D sweeps +/- pi/N about straight down.
 
@@ -95,6 +96,16 @@ Expected<std::vector<OffsetSample>> offset_trajectory(const FourBar& fb, int n_a
     samples.push_back(s);
   }
   return samples;
+}
+
+HeightRange height_range(const RobotDescription& robot) {
+  HeightRange common{0.0, 1e9};
+  for (const auto& w : robot.wheels) {
+    const HeightRange r = height_range(w.four_bar, w.n_arcs);
+    common.min_m = std::max(common.min_m, r.min_m);
+    common.max_m = std::min(common.max_m, r.max_m);
+  }
+  return common;
 }
 
 }  // namespace wheg::kin

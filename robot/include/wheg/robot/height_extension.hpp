@@ -7,6 +7,7 @@
 
 #include <wheg/core/expected.hpp>
 #include <wheg/robot/four_bar.hpp>
+#include <wheg/robot/robot_description.hpp>
 
 namespace wheg::kin {
 
@@ -19,6 +20,8 @@ struct HeightRange {
 // needs reach h - r_tip >= reach_min, the stance ends need (h - r_tip) / cos(pi/N) <= reach_max.
 // Table V, N = 5: [0.045233, 0.110966] m. Empty (min > max) for N < 3.
 HeightRange height_range(const FourBar& fb, int n_arcs);
+// The heights every wheel of the robot reaches (the intersection of their ranges).
+HeightRange height_range(const RobotDescription& robot);
 
 struct HeightExtension {
   double height_m = 0.0;
