@@ -3,6 +3,7 @@
 // the outcome.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -51,8 +52,11 @@ std::string read(const std::filesystem::path& file) {
   return s.str();
 }
 
+// Per process: ctest runs each test case as its own process, several at once, and every one
+// of them runs the suite set-up.
 std::filesystem::path fresh(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("wheg_runner_test_" + name);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("wheg_runner_test_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(dir);
   return dir;
 }
@@ -74,6 +78,7 @@ class Runner : public ::testing::Test {
       delete r;
       r = nullptr;
     }
+    for (const auto& d : dirs_) std::filesystem::remove_all(d);
     delete scenarios_;
     scenarios_ = nullptr;
   }
