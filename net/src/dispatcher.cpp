@@ -59,8 +59,8 @@ bool same_token(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-Dispatcher::Dispatcher(Session& session, std::string token)
-    : session_(session), token_(std::move(token)) {}
+Dispatcher::Dispatcher(Session& session, std::string token, std::string data_url)
+    : session_(session), token_(std::move(token)), data_url_(std::move(data_url)) {}
 
 bool Dispatcher::needs_worker(const Request& request) {
   if (const auto* get = std::get_if<GetOp>(&request)) return get->what != GetWhat::status;
@@ -190,7 +190,7 @@ std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, S
         } else if constexpr (std::is_same_v<T, RecordOp>) {
           const auto info = session_.record(op.request);
           if (!info) return session_error(parsed, info.error());
-          return encode_ok(parsed.id, parsed.op, encode_record(*info));
+          return encode_ok(parsed.id, parsed.op, encode_record(*info, data_url_));
         }
       },
       request);

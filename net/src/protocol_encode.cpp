@@ -410,13 +410,16 @@ std::string encode_scenes(const std::vector<std::string>& scenes) {
   return out;
 }
 
-std::string encode_record(const RecordInfo& info) {
+std::string encode_record(const RecordInfo& info, std::string_view data_url) {
   std::string out;
   JsonWriter w(out);
   w.begin_object();
   w.key("recording").boolean(info.recording);
   w.key("file").string(info.file);
   w.key("rows").integer(info.rows);
+  if (!data_url.empty() && !info.file.empty()) {
+    w.key("url").string(std::string(data_url) + info.file);
+  }
   w.end_object();
   return out;
 }

@@ -114,7 +114,11 @@ class WsConnection;
 // Everything the connections share; owned by Server::Impl and outliving every connection.
 struct Shared {
   Shared(Session& s, ServerConfig c, asio::thread_pool& w)
-      : session(s), config(std::move(c)), dispatcher(s, config.token), worker(w) {}
+      : session(s),
+        config(std::move(c)),
+        dispatcher(s, config.token,
+                   config.data_root.empty() ? std::string() : std::string(kDataPrefix)),
+        worker(w) {}
 
   Session& session;
   const ServerConfig config;
@@ -574,6 +578,10 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       send(std::move(response));
       return;
     }
+    if (is_data_target(view(request.target()))) {
+      serve_data(request);
+      return;
+    }
     if (shared_.config.web_root.empty()) {
       respond(request, http::status::not_found, "no web root configured\n");
       return;
@@ -593,18 +601,65 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       case StaticLookup::Result::found:
         break;
     }
+    send_file(request, lookup.file, mime_type(lookup.file.filename().string()), "");
+  }
+
+  // GET /data/<file>.csv: a recording, as an attachment; GET /data/: the listing (JSON).
+  void serve_data(const http::request<http::string_body>& request) {
+    if (shared_.config.data_root.empty()) {
+      respond(request, http::status::not_found,
+              "recordings are not served: the server has no data folder\n");
+      return;
+    }
+    const StaticLookup lookup = resolve_data_path(shared_.config.data_root, view(request.target()));
+    switch (lookup.result) {
+      case StaticLookup::Result::bad_request:
+        respond(request, http::status::bad_request, lookup.reason + "\n");
+        return;
+      case StaticLookup::Result::forbidden:
+        respond(request, http::status::forbidden, lookup.reason + "\n");
+        return;
+      case StaticLookup::Result::not_found:
+        respond(request, http::status::not_found, lookup.reason + "\n");
+        return;
+      case StaticLookup::Result::found:
+        break;
+    }
+    if (lookup.listing) {
+      std::string listing = data_listing_json(shared_.config.data_root);
+      if (request.method() == http::verb::head) {
+        http::response<http::empty_body> response{http::status::ok, request.version()};
+        set_common(response, request, "application/json");
+        response.content_length(listing.size());
+        send(std::move(response));
+        return;
+      }
+      http::response<http::string_body> response{http::status::ok, request.version()};
+      set_common(response, request, "application/json");
+      response.body() = std::move(listing);
+      response.prepare_payload();
+      send(std::move(response));
+      return;
+    }
+    // The name is a plain csv name (letters, digits, '.', '_', '-'): no quoting needed.
+    send_file(request, lookup.file, mime_type(lookup.file.filename().string()),
+              "attachment; filename=\"" + lookup.file.filename().string() + "\"");
+  }
+
+  void send_file(const http::request<http::string_body>& request, const std::filesystem::path& file,
+                 std::string_view type, const std::string& disposition) {
     beast::error_code ec;
     http::file_body::value_type body;
-    body.open(lookup.file.c_str(), beast::file_mode::scan, ec);
+    body.open(file.c_str(), beast::file_mode::scan, ec);
     if (ec) {
       respond(request, http::status::not_found, "not found\n");
       return;
     }
     const auto size = body.size();
-    const auto type = mime_type(lookup.file.filename().string());
     if (request.method() == http::verb::head) {
       http::response<http::empty_body> response{http::status::ok, request.version()};
       set_common(response, request, type);
+      if (!disposition.empty()) response.set(http::field::content_disposition, disposition);
       response.content_length(size);
       send(std::move(response));
       return;
@@ -613,6 +668,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
                                              std::make_tuple(std::move(body)),
                                              std::make_tuple(http::status::ok, request.version())};
     set_common(response, request, type);
+    if (!disposition.empty()) response.set(http::field::content_disposition, disposition);
     response.content_length(size);
     send(std::move(response));
   }

@@ -7,6 +7,8 @@
 
 #include <wheg/net/static_files.hpp>
 
+#include "json_writer.hpp"
+
 namespace wheg::net {
 namespace {
 
@@ -99,6 +101,96 @@ StaticLookup resolve_static_path(const fs::path& root, std::string_view target) 
   found.result = Result::found;
   found.file = real;
   return found;
+}
+
+bool is_data_target(std::string_view target) {
+  const std::string_view path = target.substr(0, target.find_first_of("?#"));
+  return path == "/data" || path.starts_with(kDataPrefix);
+}
+
+bool is_plain_csv_name(std::string_view name) {
+  if (name.size() <= 4 || name.size() > 128 || name.front() == '.') return false;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '.' || c == '_' || c == '-';
+    if (!ok) return false;
+  }
+  return name.ends_with(".csv");
+}
+
+StaticLookup resolve_data_path(const fs::path& root, std::string_view target) {
+  using Result = StaticLookup::Result;
+  const std::string_view path = target.substr(0, target.find_first_of("?#"));
+  if (path == "/data" || path == kDataPrefix) {
+    StaticLookup listing;
+    listing.result = Result::found;
+    listing.listing = true;
+    return listing;
+  }
+  if (!path.starts_with(kDataPrefix)) return refuse(Result::not_found, "not a data path");
+  std::string name;
+  if (!percent_decode(path.substr(kDataPrefix.size()), name)) {
+    return refuse(Result::bad_request, "bad percent-escape");
+  }
+  if (name.find('\0') != std::string::npos || name.find('\\') != std::string::npos) {
+    return refuse(Result::forbidden, "forbidden character");
+  }
+  if (name.find('/') != std::string::npos || name == "..") {
+    return refuse(Result::forbidden, "recordings are plain file names, without folders");
+  }
+  if (!is_plain_csv_name(name)) {
+    return refuse(Result::not_found,
+                  "no recording named '" + name +
+                      "': recordings are plain .csv names of letters, digits, '.', '_', '-'");
+  }
+  std::error_code ec;
+  const fs::path real_root = fs::canonical(root, ec);
+  if (ec)
+    return refuse(Result::not_found, "no recording named '" + name + "' (no data folder yet)");
+  const fs::path real = fs::canonical(real_root / name, ec);
+  if (ec) return refuse(Result::not_found, "no recording named '" + name + "'");
+  if (real.parent_path() != real_root) return refuse(Result::forbidden, "outside the data folder");
+  if (!fs::is_regular_file(real, ec))
+    return refuse(Result::not_found, "'" + name + "' is not a file");
+  StaticLookup found;
+  found.result = Result::found;
+  found.file = real;
+  return found;
+}
+
+std::string data_listing_json(const fs::path& root) {
+  struct Entry {
+    std::string name;
+    std::uintmax_t bytes;
+  };
+  std::vector<Entry> entries;
+  std::error_code ec;
+  for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::error_code file_ec;
+    // Recordings are regular files; symlinks are left out of the listing.
+    if (!is_plain_csv_name(name) || it->is_symlink(file_ec)) continue;
+    if (!it->is_regular_file(file_ec) || file_ec) continue;
+    const auto bytes = it->file_size(file_ec);
+    if (file_ec) continue;
+    entries.push_back({name, bytes});
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.name < b.name; });
+  std::string out;
+  detail::JsonWriter w(out);
+  w.begin_object();
+  w.key("files").begin_array();
+  for (const auto& entry : entries) {
+    w.begin_object();
+    w.key("name").string(entry.name);
+    w.key("bytes").integer(static_cast<std::uint64_t>(entry.bytes));
+    w.key("url").string(std::string(kDataPrefix) + entry.name);
+    w.end_object();
+  }
+  w.end_array();
+  w.end_object();
+  return out;
 }
 
 std::string_view mime_type(std::string_view file_name) {

@@ -43,4 +43,5 @@ wheg_fuzz(fuzz_protocol
   DICT "${CMAKE_CURRENT_SOURCE_DIR}/protocol.dict")
 wheg_fuzz(fuzz_static_path
   SOURCES static_path_fuzz.cpp "${PROJECT_SOURCE_DIR}/net/src/static_files.cpp"
+          "${PROJECT_SOURCE_DIR}/net/src/protocol_encode.cpp"
   CORPUS "${CMAKE_CURRENT_SOURCE_DIR}/corpus/static_path")

@@ -1,5 +1,6 @@
-// Fuzz target for the static-file resolver: any request target in, and whatever it finds
-// must be a regular file inside the web root (no traversal, no hidden files, no symlink out).
+// Fuzz target for the static-file and recording resolvers: any request target in, and
+// whatever they find must be a regular file inside the web root (no traversal, no hidden
+// files, no symlink out), or a plain .csv file directly in the data folder.
 
 #include <unistd.h>
 
@@ -32,12 +33,17 @@ struct WebRoot {
     std::error_code ec;
     fs::create_symlink(base / "secret.txt", root / "link.txt", ec);
     real_root = fs::canonical(root);
+    fs::create_directories(base / "data" / "sub");
+    std::ofstream(base / "data" / "run-1.csv") << "t_s\n0\n";
+    std::ofstream(base / "data" / "sub" / "deep.csv") << "x";
+    fs::create_symlink(base / "secret.txt", base / "data" / "link.csv", ec);
+    data_root = fs::canonical(base / "data");
   }
   ~WebRoot() {
     std::error_code ec;
     fs::remove_all(base, ec);
   }
-  fs::path base, root, real_root;
+  fs::path base, root, real_root, data_root;
 };
 
 }  // namespace
@@ -53,6 +59,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         text.front() == '.' || !fs::is_regular_file(lookup.file)) {
       std::fprintf(stderr, "escaped the web root: '%s' -> %s\n", std::string(target).c_str(),
                    lookup.file.c_str());
+      std::abort();
+    }
+  }
+  if (wheg::net::is_data_target(target)) {
+    const auto found = wheg::net::resolve_data_path(web.data_root, target);
+    if (found.result == wheg::net::StaticLookup::Result::found && !found.listing &&
+        (found.file.parent_path() != web.data_root || found.file.extension() != ".csv" ||
+         !fs::is_regular_file(found.file))) {
+      std::fprintf(stderr, "escaped the data folder: '%s' -> %s\n", std::string(target).c_str(),
+                   found.file.c_str());
       std::abort();
     }
   }

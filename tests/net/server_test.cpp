@@ -331,6 +331,78 @@ TEST_F(ServerTest, StaticFiles) {
   EXPECT_EQ(testing::http_request(port_, "GET", "/%zz").status, 400);
 }
 
+TEST_F(ServerTest, RecordingsAreDownloadsFromTheDataFolderOnly) {
+  ServerConfig config;
+  config.data_root = base_ / "data";
+  start(config);
+  // Before the first recording the folder may not exist: an empty listing, clear 404s.
+  const auto empty = testing::http_request(port_, "GET", "/data/");
+  EXPECT_EQ(empty.status, 200);
+  EXPECT_EQ(empty.content_type, "application/json");
+  EXPECT_EQ(Json::parse(empty.body), Json::parse(R"({"files":[]})"));
+  const auto missing = testing::http_request(port_, "GET", "/data/run-1.csv");
+  EXPECT_EQ(missing.status, 404);
+  EXPECT_NE(missing.body.find("no recording named 'run-1.csv'"), std::string::npos) << missing.body;
+
+  fs::create_directories(base_ / "data");
+  const std::string csv = "t,x\n0,0.1\n0.02,0.2\n";
+  std::ofstream(base_ / "data" / "run-1.csv") << csv;
+  std::ofstream(base_ / "data" / "notes.txt") << "not a recording";
+  const auto got = testing::http_request(port_, "GET", "/data/run-1.csv");
+  EXPECT_EQ(got.status, 200);
+  EXPECT_EQ(got.content_type, "text/csv; charset=utf-8");
+  EXPECT_EQ(got.content_disposition, "attachment; filename=\"run-1.csv\"");
+  EXPECT_EQ(got.body, csv);
+  const auto head = testing::http_request(port_, "HEAD", "/data/run-1.csv");
+  EXPECT_EQ(head.status, 200);
+  EXPECT_EQ(head.content_length, csv.size());
+  EXPECT_TRUE(head.body.empty());
+  const auto listed = testing::http_request(port_, "GET", "/data");
+  const auto list = Json::parse(listed.body);
+  const auto head_list = testing::http_request(port_, "HEAD", "/data/");
+  EXPECT_EQ(head_list.status, 200);
+  EXPECT_EQ(head_list.content_length, listed.body.size());
+  EXPECT_TRUE(head_list.body.empty());
+  ASSERT_EQ(list["files"].size(), 1u) << list;
+  EXPECT_EQ(list["files"][0]["name"], "run-1.csv");
+  EXPECT_EQ(list["files"][0]["bytes"], csv.size());
+  EXPECT_EQ(list["files"][0]["url"], "/data/run-1.csv");
+
+  EXPECT_EQ(testing::http_request(port_, "GET", "/data/notes.txt").status, 404);
+  for (const auto* target :
+       {"/data/../secret.txt", "/data/%2e%2e/secret.txt", "/data/..%2fsecret.txt",
+        "/data/..%5csecret.txt", "/data/../web/index.html"}) {
+    const auto r = testing::http_request(port_, "GET", target);
+    EXPECT_EQ(r.status, 403) << target;
+    EXPECT_EQ(r.body.find("outside"), std::string::npos) << target;
+  }
+  EXPECT_EQ(testing::http_request(port_, "POST", "/data/run-1.csv", "x").status, 405);
+
+  // The record replies name the download.
+  auto c = controller();
+  ASSERT_TRUE(c);
+  const Json start_reply =
+      c->request({{"op", "record"}, {"action", "start"}, {"file", "run-2.csv"}});
+  EXPECT_EQ(start_reply["result"]["url"], "/data/run-2.csv") << start_reply;
+  const Json stop_reply = c->request({{"op", "record"}, {"action", "stop"}});
+  EXPECT_EQ(stop_reply["result"]["url"], "/data/run-2.csv") << stop_reply;
+  EXPECT_EQ(stop_reply["result"]["file"], "run-2.csv") << stop_reply;
+}
+
+TEST_F(ServerTest, WithoutADataFolderRecordingsAreNotServed) {
+  start();
+  std::ofstream(base_ / "web" / "x.csv") << "t\n";
+  const auto r = testing::http_request(port_, "GET", "/data/x.csv");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_NE(r.body.find("no data folder"), std::string::npos) << r.body;
+  EXPECT_EQ(testing::http_request(port_, "GET", "/x.csv").status, 200);
+  auto c = controller();
+  ASSERT_TRUE(c);
+  const Json reply = c->request({{"op", "record"}, {"action", "start"}, {"file", "y.csv"}});
+  EXPECT_EQ(reply["ok"], true) << reply;
+  EXPECT_FALSE(reply["result"].contains("url")) << reply;
+}
+
 TEST_F(ServerTest, SlowClientIsDroppedWithoutSlowingOthers) {
   ServerConfig config;
   config.socket_send_buffer_bytes = 8 * 1024;

@@ -82,6 +82,80 @@ TEST_F(StaticFiles, MalformedTargetsAreBadRequests) {
   EXPECT_EQ(get("/abc%").result, Result::bad_request);
 }
 
+class DataFiles : public StaticFiles {
+ protected:
+  void SetUp() override {
+    StaticFiles::SetUp();
+    data_ = base_ / "data";
+    fs::create_directories(data_ / "sub");
+    write(data_ / "run-1.csv", "t,x\n0,1\n");
+    write(data_ / "b_2.csv", "t\n");
+    write(data_ / "notes.txt", "not a recording");
+    write(data_ / ".hidden.csv", "hidden");
+    write(data_ / "sub" / "deep.csv", "deep");
+    write(base_ / "outside.csv", "outside");
+    fs::create_symlink(base_ / "outside.csv", data_ / "escape.csv");
+  }
+
+  StaticLookup data(const std::string& target) const { return resolve_data_path(data_, target); }
+
+  fs::path data_;
+};
+
+TEST_F(DataFiles, TheDataRouteIsRecognised) {
+  EXPECT_TRUE(is_data_target("/data"));
+  EXPECT_TRUE(is_data_target("/data/"));
+  EXPECT_TRUE(is_data_target("/data/a.csv?x=1"));
+  EXPECT_TRUE(is_data_target("/data?x"));
+  EXPECT_FALSE(is_data_target("/database.html"));
+  EXPECT_FALSE(is_data_target("/js/data/a.csv"));
+  EXPECT_FALSE(is_data_target("/"));
+}
+
+TEST_F(DataFiles, ServesPlainCsvNamesOnly) {
+  EXPECT_EQ(data("/data/run-1.csv").result, Result::found);
+  EXPECT_EQ(data("/data/run-1.csv").file, fs::canonical(data_ / "run-1.csv"));
+  EXPECT_FALSE(data("/data/run-1.csv").listing);
+  EXPECT_EQ(data("/data/run%2D1.csv?download=1").result, Result::found);
+  EXPECT_EQ(data("/data/missing.csv").result, Result::not_found);
+  EXPECT_NE(data("/data/missing.csv").reason.find("missing.csv"), std::string::npos);
+  EXPECT_EQ(data("/data/notes.txt").result, Result::not_found);
+  EXPECT_EQ(data("/data/.hidden.csv").result, Result::not_found);
+  EXPECT_EQ(data("/data/a%20b.csv").result, Result::not_found);
+  EXPECT_EQ(data("/data/%zz.csv").result, Result::bad_request);
+  EXPECT_EQ(resolve_data_path(base_ / "no-data-yet", "/data/run-1.csv").result, Result::not_found);
+}
+
+TEST_F(DataFiles, NothingOutsideTheDataFolder) {
+  for (const auto* target :
+       {"/data/../secret.txt", "/data/..", "/data/%2e%2e/outside.csv", "/data/..%2foutside.csv",
+        "/data/sub/deep.csv", "/data/sub%2fdeep.csv", "/data/..%5coutside.csv",
+        "/data/run-1.csv%00.txt", "/data//run-1.csv", "/data/escape.csv"}) {
+    const auto lookup = data(target);
+    EXPECT_EQ(lookup.result, Result::forbidden) << target << ": " << lookup.reason;
+  }
+}
+
+TEST_F(DataFiles, ListsTheRecordings) {
+  EXPECT_TRUE(data("/data/").listing);
+  EXPECT_TRUE(data("/data").listing);
+  EXPECT_EQ(data_listing_json(data_),
+            R"({"files":[{"name":"b_2.csv","bytes":2,"url":"/data/b_2.csv"},)"
+            R"({"name":"run-1.csv","bytes":8,"url":"/data/run-1.csv"}]})");
+  EXPECT_EQ(data_listing_json(base_ / "no-data-yet"), R"({"files":[]})");
+}
+
+TEST(DataNames, LikeTheRecorder) {
+  EXPECT_TRUE(is_plain_csv_name("climb-1.csv"));
+  EXPECT_TRUE(is_plain_csv_name("a.b_c.csv"));
+  EXPECT_FALSE(is_plain_csv_name(".csv"));
+  EXPECT_FALSE(is_plain_csv_name("x.CSV"));
+  EXPECT_FALSE(is_plain_csv_name("x.csv.txt"));
+  EXPECT_FALSE(is_plain_csv_name("a/b.csv"));
+  EXPECT_FALSE(is_plain_csv_name(std::string(125, 'a') + ".csv"));
+  EXPECT_TRUE(is_plain_csv_name(std::string(124, 'a') + ".csv"));
+}
+
 TEST(MimeTypes, ByExtension) {
   EXPECT_EQ(mime_type("index.html"), "text/html; charset=utf-8");
   EXPECT_EQ(mime_type("INDEX.HTML"), "text/html; charset=utf-8");

@@ -282,6 +282,7 @@ HttpResult http_request(std::uint16_t port, const std::string& method, const std
   const auto& response = parser.get();
   out.status = static_cast<int>(response.result_int());
   out.content_type = std::string(response[http::field::content_type]);
+  out.content_disposition = std::string(response[http::field::content_disposition]);
   out.body = response.body();
   if (response.has_content_length()) {
     out.content_length = std::stoull(std::string(response[http::field::content_length]));

@@ -77,6 +77,7 @@ class WsClient {
 struct HttpResult {
   int status = 0;
   std::string content_type;
+  std::string content_disposition;
   std::string body;
   std::uint64_t content_length = 0;
   bool ok = false;  // the exchange completed

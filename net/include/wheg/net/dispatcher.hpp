@@ -24,7 +24,9 @@ struct Subscriptions {
 class Dispatcher {
  public:
   // `token`: when not empty, taking control needs it. `session` must outlive this.
-  Dispatcher(Session& session, std::string token);
+  // `data_url`: when not empty (the server serves recordings, "/data/"), record replies
+  // carry "url": data_url + file.
+  Dispatcher(Session& session, std::string token, std::string data_url = {});
 
   // Ops that may block until the loop applies them: the server runs these on a worker
   // thread, never on an I/O thread, and calls handle() with subs == nullptr.
@@ -55,6 +57,7 @@ class Dispatcher {
 
   Session& session_;
   const std::string token_;
+  const std::string data_url_;
   mutable std::mutex mutex_;
   std::optional<std::uint64_t> holder_;
   std::map<std::uint64_t, std::string> names_;

@@ -165,7 +165,8 @@ std::string encode_event_frame(const SessionEvent& event, std::uint64_t missed =
 std::string encode_status(const SessionStatus& status);
 std::string encode_controllers(const ControllerList& controllers);
 std::string encode_scenes(const std::vector<std::string>& scenes);
-std::string encode_record(const RecordInfo& info);
+// With `data_url` ("/data/"), the result also carries "url": data_url + file.
+std::string encode_record(const RecordInfo& info, std::string_view data_url = {});
 std::string encode_drive_result(const DriveCommand& command, double deadman_s);
 std::string encode_limits(const DriveLimits& limits);
 

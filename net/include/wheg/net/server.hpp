@@ -25,7 +25,10 @@ struct ServerConfig {
   std::string bind_address = "127.0.0.1";  // numeric IPv4 or IPv6 address
   std::uint16_t port = 8080;               // 0: any free port, see Server::start()
   std::filesystem::path web_root;          // static files; empty: every file is a 404
-  std::string token;                       // not empty: needed to take control
+  // Recordings (the session's data folder): GET /data/<file>.csv downloads one, /data/ lists
+  // them, and record replies carry the download "url". Empty: /data/ is a 404.
+  std::filesystem::path data_root;
+  std::string token;  // not empty: needed to take control
   unsigned io_threads = 2;
 
   std::size_t max_clients = 64;       // websocket clients; more get HTTP 503
