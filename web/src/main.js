@@ -5,14 +5,25 @@ import './style.css';
 import { Connection } from './connection.js';
 import { Teleop } from './teleop.js';
 import { Plots } from './plots.js';
-import { View3D } from './view3d.js';
+import { View3D, renderSettings } from './view3d.js';
 
 const $ = (id) => document.getElementById(id);
 const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
 
 const conn = new Connection(wsUrl);
 const teleop = new Teleop();
-const view = new View3D($('canvas3d'));
+// ?quality=low|high|auto (default auto: low on software WebGL), and for profiling
+// ?aa=0|1, ?shadows=0|1, ?lambert=0|1, ?coarse=0|1, ?dpr=N, ?terrain_tris=N, ?plot_hz=N.
+const query = new URLSearchParams(location.search);
+const flag = (name) => (query.has(name) ? query.get(name) !== '0' : undefined);
+const view = new View3D($('canvas3d'), renderSettings(query.get('quality') ?? 'auto', {
+  aa: flag('aa'),
+  shadows: flag('shadows'),
+  lambert: flag('lambert'),
+  coarse: flag('coarse'),
+  dpr: query.has('dpr') ? Number(query.get('dpr')) : undefined,
+  terrainTriangles: query.has('terrain_tris') ? Number(query.get('terrain_tris')) : undefined,
+}));
 const plots = new Plots($('plots'));
 const page = { sceneRevision: -1, lastState: null, controllers: null, holder: '-' };
 // Exposed for tests and benchmarks (read-only use).
@@ -236,9 +247,11 @@ $('record-stop').addEventListener('click', async () => {
   try {
     const result = await conn.request('record', { action: 'stop' });
     const file = result.file ?? recordingFile;
+    // The server gives the download's URL (docs/api.md, record); /data/ is its default.
     $('record-link').href = result.url ?? `/data/${encodeURIComponent(file)}`;
     $('record-link').download = file;
-    $('record-link').textContent = `download ${file}`;
+    $('record-link').textContent = `download ${file} (${result.rows} rows)`;
+    $('record-link').title = `recording of ${result.rows} control ticks, CSV`;
     $('record-link').hidden = false;
   } catch (error) {
     showError(error);
@@ -253,14 +266,12 @@ $('plots-pause').addEventListener('click', (e) => {
 $('plots-window').addEventListener('change', (e) => { plots.windowS = Number(e.target.value); plots.drawFrozen(); });
 $('plots-scroll').addEventListener('input', (e) => { plots.scrollS = Number(e.target.value); plots.drawFrozen(); });
 
-// Rendering: the 3D view every frame, the plots at most 20 times a second.
-let lastPlotDraw = 0;
+// Rendering: the 3D view every frame; the plots at plot_hz (default 15) each, and at most one
+// plot per frame, so that a slow frame rate does not add five plot redraws to each frame.
+const plotPeriodMs = 1000 / Number(query.get('plot_hz') ?? 15);
 function frame(now) {
   view.render(now);
-  if (now - lastPlotDraw > 50) {
-    plots.draw();
-    lastPlotDraw = now;
-  }
+  plots.drawDue(now, plotPeriodMs);
   requestAnimationFrame(frame);
 }
 const resize = () => { view.resize(); plots.resize(); };

@@ -19,12 +19,28 @@ class Ring {
     this.head = (this.head + 1) % this.size;
     this.count = Math.min(this.count + 1, this.size);
   }
-  // Oldest to newest.
-  toArray() {
-    const out = new Array(this.count);
-    const start = (this.head - this.count + this.size) % this.size;
-    for (let i = 0; i < this.count; i++) out[i] = this.data[(start + i) % this.size];
+  // Oldest to newest; with `from`, only the newest count - from samples.
+  toArray(from = 0) {
+    const n = Math.max(this.count - from, 0);
+    const out = new Array(n);
+    const start = (this.head - this.count + from + this.size) % this.size;
+    for (let i = 0; i < n; i++) out[i] = this.data[(start + i) % this.size];
     return out;
+  }
+  // Sample i, 0 the oldest.
+  at(i) {
+    return this.data[(this.head - this.count + i + this.size) % this.size];
+  }
+  // Index of the first sample >= x in a ring of ascending values (count when none).
+  lowerBound(x) {
+    let lo = 0;
+    let hi = this.count;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (this.at(mid) < x) lo = mid + 1;
+      else hi = mid;
+    }
+    return lo;
   }
 }
 
@@ -55,21 +71,35 @@ export class Plot {
       container,
     );
     this.container = container;
+    this.pushed = 0; // samples pushed, ever
+    this.drawn = -1; // `pushed` at the last draw
+    this.lastDraw = -Infinity;
   }
 
   push(t, values) {
+    // Time runs backwards after a reset or a new scene: start the history again.
+    if (this.rings[0].count > 0 && t < this.rings[0].at(this.rings[0].count - 1)) {
+      for (const r of this.rings) r.count = 0;
+    }
     this.rings[0].push(t);
     for (let i = 0; i < this.names.length; i++) this.rings[i + 1].push(values[i] ?? NaN);
+    this.pushed++;
   }
 
-  // `endOffsetS` >= 0 scrolls the window back from the newest sample.
+  // `endOffsetS` >= 0 scrolls the window back from the newest sample. Only the samples in
+  // the window (and one either side, so lines reach the edges) are handed to uPlot.
   draw(windowS, endOffsetS) {
-    const columns = this.rings.map((r) => r.toArray());
-    const t = columns[0];
-    if (t.length < 2) return;
-    const tEnd = t[t.length - 1] - endOffsetS;
-    this.chart.setData(columns, false);
-    this.chart.setScale('x', { min: tEnd - windowS, max: tEnd });
+    const times = this.rings[0];
+    if (times.count < 2) return;
+    const tEnd = times.at(times.count - 1) - endOffsetS;
+    const from = Math.max(times.lowerBound(tEnd - windowS) - 1, 0);
+    const to = Math.min(times.lowerBound(tEnd) + 1, times.count);
+    const columns = this.rings.map((r) => r.toArray(from).slice(0, to - from));
+    this.chart.batch(() => {
+      this.chart.setData(columns, false);
+      this.chart.setScale('x', { min: tEnd - windowS, max: tEnd });
+    });
+    this.drawn = this.pushed;
   }
 
   resize() {
@@ -110,6 +140,20 @@ export class Plots {
   draw() {
     if (this.paused) return;
     for (const p of Object.values(this.plots)) p.draw(this.windowS, this.scrollS);
+  }
+
+  // Called every animation frame: redraws the one plot most overdue, if it has new samples
+  // and its last redraw is at least periodMs old.
+  drawDue(now, periodMs) {
+    if (this.paused) return;
+    let due = null;
+    for (const p of Object.values(this.plots)) {
+      if (p.pushed === p.drawn || now - p.lastDraw < periodMs) continue;
+      if (!due || p.lastDraw < due.lastDraw) due = p;
+    }
+    if (!due) return;
+    due.lastDraw = now;
+    due.draw(this.windowS, this.scrollS);
   }
 
   drawFrozen() {

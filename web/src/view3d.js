@@ -4,26 +4,66 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 
 const PATH_POINTS = 20000;
 
-function meshFor(shape, material) {
+// True when WebGL runs in software (SwiftShader, llvmpipe): there every pixel, sample and
+// shadow-map texel costs CPU time, and the page falls back to the low quality settings.
+export function softwareWebGL() {
+  const probe = document.createElement('canvas');
+  const gl = probe.getContext('webgl2') ?? probe.getContext('webgl');
+  if (!gl) return true;
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+}
+
+// Render settings. quality 'high': antialiasing, shadows, physically based shading, pixel
+// ratio up to 2, full tessellation; 'low': none of those (Lambert shading, coarser shapes,
+// heightfields under 12000 triangles), pixel ratio 1; 'auto' (default): low
+// on software WebGL, else high. `overrides` (aa, shadows, lambert, coarse, dpr,
+// terrainTriangles; from the page's URL) change single settings, for profiling.
+export function renderSettings(quality = 'auto', overrides = {}) {
+  const low = quality === 'low' || (quality !== 'high' && softwareWebGL());
+  const settings = {
+    quality: low ? 'low' : 'high',
+    antialias: !low,
+    shadows: !low,
+    pixelRatio: low ? 1 : Math.min(window.devicePixelRatio, 2),
+    lambert: low, // Lambert shading instead of the physically based one
+    coarse: low, // fewer triangles per capsule, cylinder and sphere
+    maxTerrainTriangles: low ? 12000 : Infinity, // heightfields drawn every 2nd, 3rd... sample past it
+  };
+  if (overrides.aa !== undefined) settings.antialias = overrides.aa;
+  if (overrides.lambert !== undefined) settings.lambert = overrides.lambert;
+  if (overrides.shadows !== undefined) settings.shadows = overrides.shadows;
+  if (overrides.dpr !== undefined) settings.pixelRatio = overrides.dpr;
+  if (overrides.coarse !== undefined) settings.coarse = overrides.coarse;
+  if (overrides.terrainTriangles !== undefined) settings.maxTerrainTriangles = overrides.terrainTriangles;
+  return settings;
+}
+
+// Tessellation: `coarse` for software WebGL, where every triangle costs (20 arcs of 3
+// capsules each are most of the robot's triangles).
+function geometryFor(shape, coarse = false) {
   let geometry;
   switch (shape.shape) {
     case 'box':
       geometry = new THREE.BoxGeometry(...shape.size_m);
       break;
     case 'sphere':
-      geometry = new THREE.SphereGeometry(shape.radius_m, 24, 16);
+      geometry = new THREE.SphereGeometry(shape.radius_m, coarse ? 12 : 24, coarse ? 8 : 16);
       break;
     case 'cylinder': {
       // three's cylinders run along y; the simulator's along z.
-      geometry = new THREE.CylinderGeometry(shape.radius_m, shape.radius_m, shape.length_m, 32);
+      geometry = new THREE.CylinderGeometry(shape.radius_m, shape.radius_m, shape.length_m, coarse ? 16 : 32);
       geometry.rotateX(Math.PI / 2);
       break;
     }
     case 'capsule': {
-      geometry = new THREE.CapsuleGeometry(shape.radius_m, shape.length_m, 6, 12);
+      geometry = new THREE.CapsuleGeometry(shape.radius_m, shape.length_m, coarse ? 2 : 6, coarse ? 8 : 12);
       geometry.rotateX(Math.PI / 2);
       break;
     }
@@ -37,10 +77,35 @@ function meshFor(shape, material) {
     default:
       return null;
   }
+  return geometry;
+}
+
+function meshFor(shape, material) {
+  const geometry = geometryFor(shape);
+  if (!geometry) return null;
   const mesh = new THREE.Mesh(geometry, material);
   mesh.castShadow = true;
   mesh.receiveShadow = true;
   return mesh;
+}
+
+// One geometry for all the shapes of a part, in the part's frame (null when none is drawable).
+function partGeometry(shapes, coarse) {
+  const pieces = [];
+  const matrix = new THREE.Matrix4();
+  for (const shape of shapes) {
+    const g = geometryFor(shape, coarse);
+    if (!g) continue;
+    const p = shape.p ?? [0, 0, 0];
+    const q = shape.q ?? [1, 0, 0, 0];
+    matrix.compose(new THREE.Vector3(p[0], p[1], p[2]), new THREE.Quaternion(q[1], q[2], q[3], q[0]), new THREE.Vector3(1, 1, 1));
+    g.applyMatrix4(matrix);
+    // mergeGeometries needs the same attributes everywhere: positions and normals only.
+    for (const name of Object.keys(g.attributes)) if (name !== 'position' && name !== 'normal') g.deleteAttribute(name);
+    pieces.push(g); // every shape's geometry is indexed, as mergeGeometries needs
+  }
+  if (pieces.length === 0) return null;
+  return pieces.length === 1 ? pieces[0] : mergeGeometries(pieces, false);
 }
 
 function applyPose(object, p, q) {
@@ -48,14 +113,24 @@ function applyPose(object, p, q) {
   if (q) object.quaternion.set(q[1], q[2], q[3], q[0]); // wire order is w, x, y, z
 }
 
-function heightfieldMesh(t, material) {
-  const [nx, ny] = t.samples;
-  const [dx, dy] = t.spacing_m;
+// The terrain drawn every `stride` samples (1: all), so that it stays under maxTriangles.
+function heightfieldMesh(t, material, maxTriangles = Infinity) {
+  const [sx, sy] = t.samples;
+  let stride = 1;
+  while (2 * Math.ceil((sx - 1) / stride) * Math.ceil((sy - 1) / stride) > maxTriangles) stride++;
+  const nx = Math.floor((sx - 1) / stride) + 1;
+  const ny = Math.floor((sy - 1) / stride) + 1;
+  const dx = t.spacing_m[0] * stride;
+  const dy = t.spacing_m[1] * stride;
+  const heights = new Float64Array(nx * ny);
+  for (let j = 0; j < ny; j++) {
+    for (let i = 0; i < nx; i++) heights[j * nx + i] = t.heights_m[j * stride * sx + i * stride];
+  }
   const positions = new Float32Array(nx * ny * 3);
   const colours = new Float32Array(nx * ny * 3);
   let zmin = Infinity;
   let zmax = -Infinity;
-  for (const z of t.heights_m) {
+  for (const z of heights) {
     zmin = Math.min(zmin, z);
     zmax = Math.max(zmax, z);
   }
@@ -66,7 +141,7 @@ function heightfieldMesh(t, material) {
   for (let j = 0; j < ny; j++) {
     for (let i = 0; i < nx; i++) {
       const k = j * nx + i;
-      const z = t.heights_m[k];
+      const z = heights[k];
       positions.set([t.origin_m[0] + i * dx, t.origin_m[1] + j * dy, z], 3 * k);
       c.copy(low).lerp(high, (z - zmin) / span);
       colours.set([c.r, c.g, c.b], 3 * k);
@@ -91,11 +166,13 @@ function heightfieldMesh(t, material) {
 }
 
 export class View3D {
-  constructor(canvas) {
+  // settings: see renderSettings().
+  constructor(canvas, settings = renderSettings()) {
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
-    this.renderer.shadowMap.enabled = true;
+    this.settings = settings;
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: settings.antialias, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(settings.pixelRatio);
+    this.renderer.shadowMap.enabled = settings.shadows;
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color('#dfe8ef');
     this.camera = new THREE.PerspectiveCamera(50, 1, 0.01, 200);
@@ -107,7 +184,7 @@ export class View3D {
 
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);
     sun.position.set(-2, -3, 6);
-    sun.castShadow = true;
+    sun.castShadow = settings.shadows;
     sun.shadow.mapSize.set(2048, 2048);
     for (const k of ['left', 'bottom']) sun.shadow.camera[k] = -4;
     for (const k of ['right', 'top']) sun.shadow.camera[k] = 4;
@@ -118,6 +195,7 @@ export class View3D {
     this.robot = new THREE.Group();
     this.scene.add(this.world, this.robot);
     this.parts = [];
+    this.instanced = [];
     this.previous = null;
     this.latest = null;
     this.follow = true;
@@ -130,11 +208,19 @@ export class View3D {
     this.scene.add(this.path);
   }
 
+  // A physically based material, or (settings.lambert) a Lambert one of the same colour.
+  material({ metalness, roughness, ...options }) {
+    if (this.settings.lambert) return new THREE.MeshLambertMaterial(options);
+    return new THREE.MeshStandardMaterial({ metalness, roughness, ...options });
+  }
+
   clearGroup(group) {
     for (const child of [...group.children]) {
       group.remove(child);
       child.traverse((o) => {
         if (o.geometry) o.geometry.dispose();
+        if (o.material) o.material.dispose(); // setScene makes new ones
+        if (o.isInstancedMesh) o.dispose();
       });
     }
   }
@@ -144,11 +230,12 @@ export class View3D {
     this.clearGroup(this.robot);
     this.parts = [];
     this.resetPath();
-    const ground = new THREE.MeshStandardMaterial({ color: '#9aa66f', roughness: 0.95 });
+    const material = (options) => this.material(options);
+    const ground = material({ color: '#9aa66f', roughness: 0.95 });
     const terrain = description.terrain ?? { kind: 'plane' };
     this.sceneName = description.name;
     if (terrain.kind === 'heightfield') {
-      this.world.add(heightfieldMesh(terrain, ground));
+      this.world.add(heightfieldMesh(terrain, ground, this.settings.maxTerrainTriangles));
     } else {
       const plane = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), ground);
       plane.receiveShadow = true;
@@ -158,7 +245,7 @@ export class View3D {
       grid.position.z = 0.001;
       this.world.add(grid);
     }
-    const rock = new THREE.MeshStandardMaterial({ color: '#8c8c8c', roughness: 0.8, flatShading: true });
+    const rock = material({ color: '#8c8c8c', roughness: 0.8, flatShading: true });
     for (const o of description.obstacles ?? []) {
       const mesh = meshFor(o, rock);
       if (!mesh) continue;
@@ -167,23 +254,48 @@ export class View3D {
       this.world.add(mesh);
     }
     const materials = {
-      chassis: new THREE.MeshStandardMaterial({ color: '#30343f', metalness: 0.3, roughness: 0.5 }),
-      hub: new THREE.MeshStandardMaterial({ color: '#c0c0c0', metalness: 0.6, roughness: 0.4 }),
-      arc: new THREE.MeshStandardMaterial({ color: '#f2a541', roughness: 0.6 }),
-      link: new THREE.MeshStandardMaterial({ color: '#555555' }),
+      chassis: material({ color: '#30343f', metalness: 0.3, roughness: 0.5 }),
+      hub: material({ color: '#c0c0c0', metalness: 0.6, roughness: 0.4 }),
+      arc: material({ color: '#f2a541', roughness: 0.6 }),
+      link: material({ color: '#555555' }),
     };
+    // Parts with the same shapes (the 20 arcs, the hubs) share one geometry and are drawn as
+    // one InstancedMesh: a handful of draw calls for the robot instead of one per shape.
+    // this.parts keeps one pose holder (an Object3D, not in the scene) per part, in the order
+    // of the state frames' parts.
+    const batches = new Map();
     for (const part of description.parts ?? []) {
-      const material = materials[part.kind === 'chassis' ? 'chassis' : part.kind === 'arc' ? 'arc' : 'hub'];
-      const group = new THREE.Group();
-      group.name = part.name;
-      for (const shape of part.shapes ?? []) {
-        const mesh = meshFor(shape, material);
-        if (!mesh) continue;
-        applyPose(mesh, shape.p, shape.q);
-        group.add(mesh);
+      const kind = part.kind === 'chassis' ? 'chassis' : part.kind === 'arc' ? 'arc' : 'hub';
+      const key = `${kind} ${JSON.stringify(part.shapes ?? [])}`;
+      if (!batches.has(key)) batches.set(key, { kind, shapes: part.shapes ?? [], holders: [] });
+      const holder = new THREE.Object3D();
+      holder.name = part.name;
+      batches.get(key).holders.push(holder);
+      this.parts.push(holder);
+    }
+    this.instanced = [];
+    for (const batch of batches.values()) {
+      const geometry = partGeometry(batch.shapes, this.settings.coarse);
+      if (!geometry) continue;
+      const mesh = new THREE.InstancedMesh(geometry, materials[batch.kind], batch.holders.length);
+      mesh.castShadow = true;
+      mesh.receiveShadow = true;
+      mesh.frustumCulled = false; // the instances move; the robot is in view anyway
+      mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+      batch.holders.forEach((holder, i) => mesh.setMatrixAt(i, holder.matrix));
+      this.robot.add(mesh);
+      this.instanced.push({ mesh, holders: batch.holders });
+    }
+  }
+
+  // Copies the parts' poses into the instance matrices.
+  updateInstances() {
+    for (const { mesh, holders } of this.instanced) {
+      for (let i = 0; i < holders.length; i++) {
+        holders[i].updateMatrix();
+        mesh.setMatrixAt(i, holders[i].matrix);
       }
-      this.robot.add(group);
-      this.parts.push(group);
+      mesh.instanceMatrix.needsUpdate = true;
     }
   }
 
@@ -238,6 +350,7 @@ export class View3D {
 
   render(now) {
     this.pose(now);
+    this.updateInstances();
     if (this.follow && this.parts.length) {
       const chassis = this.parts[0].position;
       const delta = new THREE.Vector3().subVectors(chassis, this.controls.target);

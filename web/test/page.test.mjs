@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -90,7 +90,7 @@ before(async () => {
   mkdirSync(artifacts, { recursive: true });
   ({ child: server, port } = await startServer());
   browser = await chromium.launch({ executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args: launchArgs });
-  page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
+  page = await browser.newPage({ viewport: { width: 1400, height: 850 }, acceptDownloads: true });
   await page.goto(`http://127.0.0.1:${port}/`);
 });
 
@@ -103,6 +103,8 @@ test('connects and draws a non-blank 3D view within 5 s', async () => {
   await page.waitForFunction(() => document.getElementById('conn').dataset.state === 'open', null, { timeout: 5000 });
   const colours = await page.waitForFunction(() => {
     const c = document.getElementById('canvas3d');
+    // The drawing buffer is not preserved after compositing: draw a frame and read it at once.
+    window.wheg.view.render(performance.now());
     const probe = document.createElement('canvas');
     probe.width = 64;
     probe.height = 64;
@@ -129,9 +131,21 @@ test('holding W drives the robot forward and the plots move; releasing lets the 
   const plotPoints1 = await page.evaluate(() => window.wheg.plots.plots.height.rings[0].count);
   assert.ok(plotPoints1 > plotPoints0, 'plots received samples');
   await until(() => api.state.command.v === 0, 3000, 'the robot to be stopped');
+  // The legs bring the chassis to rest within a few centimetres (the gait settles); from
+  // then on it stays.
+  const xAtStop = api.state.pose.p[0];
+  let previous = xAtStop;
+  await until(async () => {
+    await new Promise((r) => setTimeout(r, 200));
+    const x = api.state.pose.p[0];
+    const settled = Math.abs(x - previous) < 0.002;
+    previous = x;
+    return settled;
+  }, 4000, 'the chassis to come to rest');
   const xStopped = api.state.pose.p[0];
+  assert.ok(Math.abs(xStopped - xAtStop) < 0.1, `coasted ${(xStopped - xAtStop).toFixed(3)} m after the stop`);
   await new Promise((r) => setTimeout(r, 1500));
-  assert.ok(Math.abs(api.state.pose.p[0] - xStopped) < 0.03, 'robot stays where it stopped');
+  assert.ok(Math.abs(api.state.pose.p[0] - xStopped) < 0.01, 'robot stays where it stopped');
   api.ws.close();
 });
 
@@ -156,6 +170,49 @@ test('switching controller and editing a parameter reach the server', async () =
   await page.fill('#controller-form input[name=mu]', '1.5');
   await page.click('#controller-apply');
   await until(async () => (await api.request('get', { what: 'controllers' })).result.values.mu === 1.5, 5000, 'mu = 1.5');
+  api.ws.close();
+});
+
+test('record start and stop offer the finished recording as a CSV download', async () => {
+  const api = await apiClient();
+  await until(() => api.state, 5000, 'a state frame');
+  await page.click('#record-start');
+  const status = await until(async () => {
+    const s = (await api.request('get', { what: 'status' })).result;
+    return s.recording && s;
+  }, 5000, 'the recording to start');
+  assert.match(status.record_file, /^page-.*\.csv$/);
+  assert.equal(await page.isHidden('#record-link'), true, 'no link while recording');
+  const seq0 = api.state.seq;
+  await until(() => api.state.seq >= seq0 + 25, 5000, '25 ticks recorded');
+  await page.click('#record-stop');
+  await page.waitForSelector('#record-link:not([hidden])', { timeout: 5000 });
+  const link = await page.$eval('#record-link', (a) => ({ href: a.getAttribute('href'), download: a.download, text: a.textContent }));
+  assert.equal(link.href, `/data/${status.record_file}`);
+  assert.equal(link.download, status.record_file);
+  assert.match(link.text, new RegExp(`${status.record_file.replace(/\./g, '\\.')}.*\\d+ rows`));
+
+  // Clicking it downloads the file (Content-Disposition: attachment).
+  const [download] = await Promise.all([page.waitForEvent('download', { timeout: 5000 }), page.click('#record-link')]);
+  assert.equal(download.suggestedFilename(), status.record_file);
+  const csv = readFileSync(await download.path(), 'utf8');
+  const lines = csv.trimEnd().split('\n');
+  const header = lines[0].split(',');
+  assert.equal(header[0], 't_s');
+  assert.ok(header.includes('x_m') && header.includes('cmd_v_m_s'), lines[0]);
+  const rows = Number(/(\d+) rows/.exec(link.text)[1]);
+  assert.ok(rows >= 25, `${rows} rows`);
+  assert.equal(lines.length - 1, rows);
+  for (const line of lines.slice(1)) assert.equal(line.split(',').length, header.length);
+  // The same bytes over fetch, with the CSV content type.
+  const fetched = await page.evaluate(async (href) => {
+    const r = await fetch(href);
+    return { status: r.status, type: r.headers.get('content-type'), disposition: r.headers.get('content-disposition'), text: await r.text() };
+  }, link.href);
+  assert.equal(fetched.status, 200);
+  assert.equal(fetched.type, 'text/csv; charset=utf-8');
+  assert.equal(fetched.disposition, `attachment; filename="${status.record_file}"`);
+  assert.equal(fetched.text, csv);
   api.ws.close();
 });
 
