@@ -1,11 +1,6 @@
 // `wheg can dump`: frames from a CAN bus, decoded as ODrive CANSimple, one per line (candump
 // with the protocol applied).
 
-#include <poll.h>
-#include <signal.h>
-#include <sys/signalfd.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <ostream>
 
@@ -15,40 +10,13 @@
 #include <wheg/hardware/odrive_axis.hpp>
 
 #include "command.hpp"
+#include "stop_signals.hpp"
 
 namespace wheg::app {
 namespace {
 
 namespace hw = wheg::hardware;
 namespace cs = wheg::hardware::cansimple;
-
-// SIGINT/SIGTERM as a readable descriptor instead of a handler writing a global flag.
-class StopSignals {
- public:
-  StopSignals() {
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set, &old_);
-    fd_ = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
-  }
-  ~StopSignals() {
-    if (fd_ >= 0) ::close(fd_);
-    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-  bool raised() const {
-    if (fd_ < 0) return false;
-    signalfd_siginfo info{};
-    return ::read(fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info);
-  }
-
- private:
-  int fd_ = -1;
-  sigset_t old_{};
-};
 
 std::string frame_line(double t_s, const hw::CanFrame& f, const hw::AxisSet* axes,
                        cs::Firmware fw) {

@@ -1,11 +1,6 @@
 // `wheg odrive-emu`: four ODrive boards (eight axes) on a CAN bus, with fault injection, so
 // that the hardware path (wheg can dump, the ODrive backend) runs with no hardware.
 
-#include <poll.h>
-#include <signal.h>
-#include <sys/signalfd.h>
-#include <unistd.h>
-
 #include <charconv>
 #include <cstdio>
 #include <ostream>
@@ -20,47 +15,13 @@
 
 #include "command.hpp"
 #include "emu_world.hpp"
+#include "stop_signals.hpp"
 
 namespace wheg::app {
 namespace {
 
 namespace hw = wheg::hardware;
 namespace cs = wheg::hardware::cansimple;
-
-// SIGINT/SIGTERM as a readable descriptor instead of a handler writing a global flag. Made
-// before the emulator thread starts, so that the thread inherits the blocked mask.
-class StopSignals {
- public:
-  StopSignals() {
-    sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set, &old_);
-    fd_ = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
-  }
-  ~StopSignals() {
-    if (fd_ >= 0) ::close(fd_);
-    pthread_sigmask(SIG_SETMASK, &old_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-  // Waits up to timeout_ms for a signal.
-  bool wait(int timeout_ms) const {
-    if (fd_ < 0) {
-      ::usleep(static_cast<useconds_t>(timeout_ms) * 1000);
-      return false;
-    }
-    pollfd p{fd_, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) <= 0) return false;
-    signalfd_siginfo info{};
-    return ::read(fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info);
-  }
-
- private:
-  int fd_ = -1;
-  sigset_t old_{};
-};
 
 Expected<std::uint32_t> parse_number(std::string_view text, const char* flag) {
   std::uint32_t v = 0;
