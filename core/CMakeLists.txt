@@ -1,3 +1,3 @@
 wheg_library(core
-  SOURCES src/control_loop.cpp src/session.cpp
+  SOURCES src/control_loop.cpp src/session.cpp src/tick_timing.cpp
   PUBLIC_DEPS Eigen3::Eigen)

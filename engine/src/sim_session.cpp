@@ -212,15 +212,24 @@ void SimSession::run() {
   for (;;) {
     std::deque<std::function<void()>> tasks;
     bool paused = false;
+    double rate = 1.0;
     {
       std::lock_guard lock(mutex_);
       if (stopping_) return;
       tasks.swap(tasks_);
       paused = paused_;
+      rate = rate_;
     }
     for (auto& task : tasks) task();
 
     const bool stepping = steps_left_ > 0;
+    if (paused || stepping || !tasks.empty()) {
+      // No real-time period across a pause, a single step or a request that rebuilt the
+      // world (a scene load): those gaps are asked for, not jitter.
+      tick_timing_.restart();
+    } else {
+      tick_timing_.tick(Clock::now(), rate > 0.0 ? config_.period_s / rate : 0.0);
+    }
     if (!paused || stepping) {
       tick_once();
       window_sim_s += config_.period_s;
@@ -311,6 +320,10 @@ SessionStatus SimSession::status_locked() const {
   s.paused = paused_;
   s.rate = rate_;
   s.real_time_factor = rtf_;
+  const TickTiming::Summary timing = tick_timing_.summary();
+  s.tick_periods = timing.periods;
+  s.tick_period_error_p99_s = timing.period_error_p99_s;
+  s.tick_period_error_max_s = timing.period_error_max_s;
   s.robot = config_.robot.name;
   s.scene = scene_name_;
   s.controller = snap ? snap->controller : controller_name_;

@@ -151,6 +151,11 @@ void HardwareSession::run() {
       tasks.swap(tasks_);
     }
     for (auto& task : tasks) task();
+    if (tasks.empty() && !loop_->faulted()) {
+      tick_timing_.tick(std::chrono::steady_clock::now(), config_.period_s);
+    } else {
+      tick_timing_.restart();  // a re-activation or an idle (faulted) loop: not jitter
+    }
     tick_once();
     publish_snapshot();
     const Nanoseconds now = clock_.now();
@@ -235,6 +240,10 @@ bool HardwareSession::faulted_locked() const {
 
 SessionStatus HardwareSession::status_locked() const {
   SessionStatus s;
+  const TickTiming::Summary timing = tick_timing_.summary();
+  s.tick_periods = timing.periods;
+  s.tick_period_error_p99_s = timing.period_error_p99_s;
+  s.tick_period_error_max_s = timing.period_error_max_s;
   if (const auto snap = snapshot_.load()) {
     s.t_s = snap->state.t_s;
     s.seq = snap->seq;

@@ -355,6 +355,9 @@ std::string encode_status(const SessionStatus& s) {
   w.key("paused").boolean(s.paused);
   w.key("rate").number(s.rate);
   w.key("rtf").number(s.real_time_factor, 4);
+  w.key("tick_periods").integer(s.tick_periods);
+  w.key("tick_period_error_p99_s").number(s.tick_period_error_p99_s);
+  w.key("tick_period_error_max_s").number(s.tick_period_error_max_s);
   w.key("robot").string(s.robot);
   w.key("scene").string(s.scene);
   w.key("controller").string(s.controller);

@@ -1,1 +1,2 @@
-wheg_test(core_tests SOURCES control_loop_test.cpp expected_test.cpp DEPS wheg::core)
+wheg_test(core_tests SOURCES control_loop_test.cpp expected_test.cpp tick_timing_test.cpp
+  DEPS wheg::core)

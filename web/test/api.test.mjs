@@ -302,10 +302,14 @@ test('scene by name and inline, spawn and remove', async () => {
 test('get status, scene, robot, controllers and scenes', async () => {
   const c = await Client.connect(port);
   const s = await status(c);
-  for (const key of ['t', 'seq', 'period_s', 'paused', 'rate', 'rtf', 'robot', 'scene', 'controller', 'recording', 'record_file', 'faulted', 'fault']) {
+  for (const key of ['t', 'seq', 'period_s', 'paused', 'rate', 'rtf', 'tick_periods', 'tick_period_error_p99_s',
+    'tick_period_error_max_s', 'robot', 'scene', 'controller', 'recording', 'record_file', 'faulted', 'fault']) {
     assert.ok(key in s, `status has ${key}`);
   }
   assert.equal(s.robot, 'wheg5-paper');
+  // The loop's timing is measured while it runs in real time: periods counted, errors sane.
+  const timed = await until(async () => { const t = await status(c); return t.tick_periods >= 10 && t; }, 5000, 'timed ticks');
+  assert.ok(timed.tick_period_error_p99_s >= 0 && timed.tick_period_error_p99_s <= timed.tick_period_error_max_s, JSON.stringify(timed));
   const scene = (await c.request('get', { what: 'scene' })).result;
   await c.request('subscribe', { streams: ['state'] });
   const state = await c.waitFor((m) => m.op === 'state', 3000, 'a state frame');

@@ -225,6 +225,11 @@ struct SessionStatus {
   bool paused = false;
   double rate = 1.0;
   double real_time_factor = 0.0;
+  // How evenly the loop ticks in real time: |period - period_s / rate| over the last 60 s
+  // (tick_timing.hpp); zero periods while paused or running as fast as possible.
+  std::size_t tick_periods = 0;
+  double tick_period_error_p99_s = 0.0;
+  double tick_period_error_max_s = 0.0;
   std::string robot;
   std::string scene;
   std::string controller;

@@ -19,6 +19,7 @@
 
 #include <wheg/core/control_loop.hpp>
 #include <wheg/core/session.hpp>
+#include <wheg/core/tick_timing.hpp>
 #include <wheg/engine/recorder.hpp>
 #include <wheg/engine/scenario.hpp>
 #include <wheg/engine/scene.hpp>
@@ -127,6 +128,7 @@ class SimSession final : public Session {
   bool paused_ = false;
   double rate_ = 1.0;
   double rtf_ = 0.0;
+  TickTiming tick_timing_;  // its own lock; read by status()
   std::uint64_t scene_revision_ = 1;
   std::string scene_json_;
   std::string scene_name_;

@@ -28,6 +28,7 @@
 
 #include <wheg/core/control_loop.hpp>
 #include <wheg/core/session.hpp>
+#include <wheg/core/tick_timing.hpp>
 #include <wheg/hardware/can_bus.hpp>
 #include <wheg/hardware/clock.hpp>
 #include <wheg/hardware/hardware_backend.hpp>
@@ -142,6 +143,7 @@ class HardwareSession final : public Session {
   bool stopping_ = false;
   bool paused_ = false;
   double rtf_ = 0.0;
+  TickTiming tick_timing_;  // its own lock; read by status()
   std::string controller_name_;
   ControllerParams controller_params_;
   std::optional<std::string> fault_;
