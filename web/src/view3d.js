@@ -35,6 +35,9 @@ export function renderSettings(quality = 'auto', overrides = {}) {
     lambert: low, // Lambert shading instead of the physically based one
     coarse: low, // fewer triangles per capsule, cylinder and sphere
     maxTerrainTriangles: low ? 12000 : Infinity, // heightfields drawn every 2nd, 3rd... sample past it
+    // Software WebGL is fill-rate bound: lower the drawing-buffer resolution (down to half)
+    // while frames take longer than a 60 Hz display allows, raise it again when they fit.
+    adaptiveResolution: low,
   };
   if (overrides.aa !== undefined) settings.antialias = overrides.aa;
   if (overrides.lambert !== undefined) settings.lambert = overrides.lambert;
@@ -42,6 +45,7 @@ export function renderSettings(quality = 'auto', overrides = {}) {
   if (overrides.dpr !== undefined) settings.pixelRatio = overrides.dpr;
   if (overrides.coarse !== undefined) settings.coarse = overrides.coarse;
   if (overrides.terrainTriangles !== undefined) settings.maxTerrainTriangles = overrides.terrainTriangles;
+  if (overrides.adaptive !== undefined) settings.adaptiveResolution = overrides.adaptive;
   return settings;
 }
 
@@ -348,7 +352,29 @@ export class View3D {
     }
   }
 
+  // Frame-time feedback on the drawing-buffer scale (see renderSettings). Decides at most
+  // twice a second from the mean frame interval, so the buffer is not reallocated often.
+  adaptResolution(now) {
+    if (!this.settings.adaptiveResolution) return;
+    const a = this.adaptive ?? (this.adaptive = { scale: this.settings.pixelRatio, since: now, frames: 0 });
+    a.frames++;
+    const elapsed = now - a.since;
+    if (elapsed < 500) return;
+    const frameMs = elapsed / a.frames;
+    a.since = now;
+    a.frames = 0;
+    const minScale = 0.5 * this.settings.pixelRatio;
+    let scale = a.scale;
+    if (frameMs > 18) scale = Math.max(minScale, scale * Math.sqrt(16.7 / frameMs));
+    else if (frameMs < 13) scale = Math.min(this.settings.pixelRatio, scale * 1.1);
+    if (Math.abs(scale - a.scale) < 0.02) return;
+    a.scale = scale;
+    this.renderer.setPixelRatio(scale);
+    this.resize();
+  }
+
   render(now) {
+    this.adaptResolution(now);
     this.pose(now);
     this.updateInstances();
     if (this.follow && this.parts.length) {
