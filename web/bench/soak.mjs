@@ -104,6 +104,10 @@ console.log(`telemetry inter-arrival ms (${all.length} gaps): p50 ${percentile(a
 console.log(`frames ${frames} (${(frames / clientCount / seconds).toFixed(2)} per client per s), ticks missed ${missed}`);
 console.log(`real-time factor: status rtf min ${Math.min(...rtfs).toFixed(4)}, mean ${(rtfs.reduce((a, b) => a + b, 0) / rtfs.length).toFixed(4)}; `
   + `sim time / wall time ${simRtf.toFixed(4)}`);
+if (status1) {
+  console.log(`loop tick period error over the last ${status1.tick_periods} periods: `
+    + `p99 ${(status1.tick_period_error_p99_s * 1e3).toFixed(3)} ms, max ${(status1.tick_period_error_max_s * 1e3).toFixed(3)} ms`);
+}
 console.log(`server RSS kB: start ${rssStart}, end ${rssEnd}, growth ${rssEnd - rssStart} `
   + `(${(((rssEnd - rssStart) / rssStart) * 100).toFixed(1)} %), max ${Math.max(...rssSamples)}`);
 console.log(`clients disconnected: ${disconnected} of ${clientCount}; server ${serverDied ? 'DIED' : 'alive'}`);
