@@ -121,6 +121,7 @@ int serve_odrive(CommandContext& ctx, Common common, const std::string& can_text
   hw::HardwareSessionConfig config;
   config.robot = std::move(common.robot);
   config.bus_name = bus.value()->describe();
+  config.data_dir = common.server.data_root;
   config.controller = common.controller;
   config.params = std::move(common.params);
   config.seed = common.seed;

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include <wheg/core/control_loop.hpp>
-#include <wheg/engine/recorder.hpp>
+#include <wheg/core/recorder.hpp>
 #include <wheg/engine/scenario_runner.hpp>
 #include <wheg/engine/sim_backend.hpp>
 

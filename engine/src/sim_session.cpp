@@ -16,16 +16,6 @@ double yaw_of(const std::array<double, 4>& q) {
   return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
 }
 
-bool plain_file_name(const std::string& name) {
-  if (name.empty() || name.size() > 128 || name.front() == '.') return false;
-  for (const char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '.' || c == '_' || c == '-';
-    if (!ok) return false;
-  }
-  return name.size() > 4 && name.substr(name.size() - 4) == ".csv";
-}
-
 // The engine's obstacle for a run-time spawn request of the protocol.
 engine::ObstacleSpec obstacle_from_request(const wheg::ObstacleSpec& request, std::string id) {
   engine::ObstacleSpec o;
@@ -64,6 +54,7 @@ SimSession::SimSession(SimSessionConfig config, ControllerCatalog catalog)
     : config_(std::move(config)),
       catalog_(std::move(catalog)),
       mailbox_(config_.initial_command),
+      recording_(config_.data_dir),
       rate_(config_.rate) {}
 
 Expected<std::unique_ptr<SimSession>> SimSession::create(SimSessionConfig config,
@@ -139,10 +130,7 @@ void SimSession::stop() {
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
   if (rig_.loop) rig_.loop->stop();
-  if (recorder_) {
-    (void)recorder_->close();
-    recorder_.reset();
-  }
+  recording_.close();
 }
 
 void SimSession::publish_snapshot() {
@@ -198,11 +186,7 @@ void SimSession::tick_once() {
     events_.push(f.t_s, EventKind::fault, f.source,
                  f.message + " (robot stopped; sim reset restarts)");
   }
-  if (recorder_) {
-    recorder_->write(rig_.loop->last(), rig_.controller->state_values());
-    std::lock_guard lock(mutex_);
-    record_info_.rows = recorder_->rows();
-  }
+  recording_.write(rig_.loop->last(), rig_.controller->state_values());
 }
 
 void SimSession::run() {
@@ -327,8 +311,9 @@ SessionStatus SimSession::status_locked() const {
   s.robot = config_.robot.name;
   s.scene = scene_name_;
   s.controller = snap ? snap->controller : controller_name_;
-  s.recording = record_info_.recording;
-  s.record_file = record_info_.file;
+  const RecordInfo record = recording_.info();
+  s.recording = record.recording;
+  s.record_file = record.file;
   s.faulted = fault_.has_value();
   s.fault = fault_.value_or("");
   return s;
@@ -536,38 +521,14 @@ std::string SimSession::robot_json() const {
 }
 
 Expected<RecordInfo> SimSession::record(const RecordRequest& request) {
-  RecordInfo info;
+  Expected<RecordInfo> info = Error{"not run", "action"};
   auto s = call([this, &request, &info] {
-    if (!request.start) {
-      if (!recorder_) return Status(Error{"no recording is running", "action"});
-      auto closed = recorder_->close();
-      recorder_.reset();
-      std::lock_guard lock(mutex_);
-      record_info_.recording = false;
-      info = record_info_;
-      return closed;
-    }
-    if (recorder_) return Status(Error{"a recording is already running", "action"});
-    std::string file = request.file;
-    if (file.empty()) {
-      std::lock_guard lock(mutex_);
-      file = "record-" + std::to_string(status_locked().seq) + ".csv";
-    }
-    if (!plain_file_name(file)) {
-      return Status(Error{
-          "must be a plain file name of letters, digits, '.', '_', '-' ending in .csv", "file"});
-    }
-    auto opened = Recorder::open(config_.data_dir / file, *state_names_);
-    if (!opened) return Status(opened.error());
-    recorder_.emplace(std::move(opened).value());
-    std::lock_guard lock(mutex_);
-    record_info_ = RecordInfo{true, file, 0};
-    info = record_info_;
-    return Status{};
+    info = recording_.apply(request, rig_.loop->last().seq, *state_names_);
+    return info ? Status{} : Status(info.error());
   });
   if (!s) return s.error();
   events_.push(status().t_s, EventKind::record, "session",
-               (info.recording ? "recording to " : "recorded ") + info.file);
+               (info->recording ? "recording to " : "recorded ") + info->file);
   return info;
 }
 

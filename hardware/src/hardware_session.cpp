@@ -21,7 +21,8 @@ HardwareSession::HardwareSession(HardwareSessionConfig config, ControllerCatalog
       parts_(std::move(parts)),
       clock_(clock),
       backend_(config_.robot, bus, clock, config_.hardware),
-      mailbox_(config_.initial_command) {
+      mailbox_(config_.initial_command),
+      recording_(config_.data_dir) {
   scene_json_ = hardware_scene_json(parts_, "hardware (" + config_.bus_name + ")", 1);
 }
 
@@ -110,6 +111,7 @@ void HardwareSession::tick_once() {
     return;
   }
   if (auto s = loop_->tick(take.command); !s) note_fault();
+  recording_.write(loop_->last(), controller_->state_values());
   ++window_ticks_;
 }
 
@@ -190,6 +192,7 @@ void HardwareSession::stop() {
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
   backend_.stop();
+  recording_.close();
 }
 
 Status HardwareSession::call(std::function<Status()> task) {
@@ -255,6 +258,9 @@ SessionStatus HardwareSession::status_locked() const {
   s.robot = config_.robot.name;
   s.scene = "hardware (" + config_.bus_name + ")";
   s.controller = controller_name_;
+  const RecordInfo record = recording_.info();
+  s.recording = record.recording;
+  s.record_file = record.file;
   s.faulted = faulted_locked();
   if (fault_) {
     s.fault = *fault_;
@@ -425,8 +431,18 @@ std::string HardwareSession::robot_json() const {
   return robot_to_json(config_.robot).dump();
 }
 
-Expected<RecordInfo> HardwareSession::record(const RecordRequest&) {
-  return Error{std::string(kNotHere) + " (the CSV recorder is the engine's)", "op"};
+Expected<RecordInfo> HardwareSession::record(const RecordRequest& request) {
+  Expected<RecordInfo> info = Error{"not run", "action"};
+  auto s = call([this, &request, &info] {
+    const std::vector<std::string> no_names;
+    info = recording_.apply(request, loop_ ? loop_->last().seq : 0,
+                            state_names_ ? *state_names_ : no_names);
+    return info ? Status{} : Status(info.error());
+  });
+  if (!s) return s.error();
+  events_.push(status().t_s, EventKind::record, "session",
+               (info->recording ? "recording to " : "recorded ") + info->file);
+  return info;
 }
 
 }  // namespace wheg::hardware

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include <wheg/core/session_recording.hpp>
 #include <wheg/net/static_files.hpp>
 
 #include "json_writer.hpp"
@@ -106,16 +107,6 @@ StaticLookup resolve_static_path(const fs::path& root, std::string_view target) 
 bool is_data_target(std::string_view target) {
   const std::string_view path = target.substr(0, target.find_first_of("?#"));
   return path == "/data" || path.starts_with(kDataPrefix);
-}
-
-bool is_plain_csv_name(std::string_view name) {
-  if (name.size() <= 4 || name.size() > 128 || name.front() == '.') return false;
-  for (const char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '.' || c == '_' || c == '-';
-    if (!ok) return false;
-  }
-  return name.ends_with(".csv");
 }
 
 StaticLookup resolve_data_path(const fs::path& root, std::string_view target) {

@@ -8,10 +8,13 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <thread>
@@ -119,8 +122,11 @@ TEST(ServeOdrive, DrivesTheEmulatedRobotFaultsOnSilenceResetsAndStopsCleanly) {
   auto emu = start_emulator(relay);
   ASSERT_TRUE(emu->running()) << emu->output();
 
+  const auto data_dir =
+      std::filesystem::temp_directory_path() / ("wheg-serve-odrive-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(data_dir);
   ChildProcess serve(kWheg, {"serve", "--backend", "odrive", "--can", "slcan:" + relay.host_path(),
-                             "--port", "0"});
+                             "--port", "0", "--data", data_dir.string()});
   const auto url = serve.wait_for_line(
       [](const std::string& l) { return l.find("wheg serve: http://127.0.0.1:") == 0; }, 20s);
   ASSERT_TRUE(url) << serve.output();
@@ -148,6 +154,9 @@ TEST(ServeOdrive, DrivesTheEmulatedRobotFaultsOnSilenceResetsAndStopsCleanly) {
       [](const std::string& l) { return l.find("odrive-emu: sim t=") != std::string::npos; }, 5s);
   ASSERT_TRUE(x0_line) << emu->output();
   const double x0 = *latest_x(*emu);
+  // Record the drive: the same CSV as in the simulation, one row a tick.
+  const Json rec = client->request({{"op", "record"}, {"action", "start"}, {"file", "hw.csv"}});
+  ASSERT_EQ(rec["ok"], true) << rec.dump();
   const auto drive_from = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - drive_from < 4s) {
     const Json r = client->request({{"op", "drive"}, {"v", 0.2}, {"w", 0.0}, {"h", 0.10}});
@@ -155,6 +164,19 @@ TEST(ServeOdrive, DrivesTheEmulatedRobotFaultsOnSilenceResetsAndStopsCleanly) {
     std::this_thread::sleep_for(100ms);
   }
   const auto drive_to = std::chrono::steady_clock::now();
+  const Json recorded = client->request({{"op", "record"}, {"action", "stop"}});
+  ASSERT_EQ(recorded["ok"], true) << recorded.dump();
+  EXPECT_GT(recorded["result"]["rows"].get<int>(), 150) << recorded.dump();  // ~4 s at 50 Hz
+  {
+    std::ifstream csv(data_dir / "hw.csv");
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_EQ(header.rfind("t_s,x_m,", 0), 0U) << header;
+    EXPECT_NE(header.find("hub7_pos_rad"), std::string::npos) << header;
+    std::size_t rows = 0;
+    for (std::string line; std::getline(csv, line);) ++rows;
+    EXPECT_EQ(rows, recorded["result"]["rows"].get<std::size_t>());
+  }
   // Stand still: a moving command left to go stale would trip the deadman (tested below).
   ASSERT_EQ(client->request({{"op", "drive"}, {"v", 0.0}, {"w", 0.0}, {"h", 0.10}})["ok"], true);
   // The status line comes once a second: wait for one written after the drive.
@@ -301,6 +323,7 @@ TEST(ServeOdrive, DrivesTheEmulatedRobotFaultsOnSilenceResetsAndStopsCleanly) {
   }
   emu2->signal(SIGTERM);
   EXPECT_EQ(emu2->wait_exit(5s), std::optional<int>(0)) << emu2->output();
+  std::filesystem::remove_all(data_dir);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include <wheg/core/session_recording.hpp>
 #include <wheg/net/static_files.hpp>
 
 namespace wheg::net {

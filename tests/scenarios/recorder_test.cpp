@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include <wheg/engine/recorder.hpp>
+#include <wheg/core/recorder.hpp>
 
 namespace wheg::engine {
 namespace {

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include <wheg/controllers/host.hpp>
-#include <wheg/engine/recorder.hpp>
+#include <wheg/core/recorder.hpp>
 #include <wheg/engine/scenario_report.hpp>
 #include <wheg/engine/scenario_runner.hpp>
 

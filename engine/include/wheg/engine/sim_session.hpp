@@ -19,8 +19,8 @@
 
 #include <wheg/core/control_loop.hpp>
 #include <wheg/core/session.hpp>
+#include <wheg/core/session_recording.hpp>
 #include <wheg/core/tick_timing.hpp>
-#include <wheg/engine/recorder.hpp>
 #include <wheg/engine/scenario.hpp>
 #include <wheg/engine/scene.hpp>
 #include <wheg/engine/sim_backend.hpp>
@@ -114,7 +114,7 @@ class SimSession final : public Session {
   std::string controller_name_;
   ControllerParams controller_params_;
   std::shared_ptr<const std::vector<std::string>> state_names_;
-  std::optional<Recorder> recorder_;
+  SessionRecording recording_;  // the record op (loop thread; info() from any)
   std::uint64_t next_obstacle_ = 1;
   std::uint64_t steps_left_ = 0;
   bool deadman_stopped_ = false;
@@ -132,7 +132,6 @@ class SimSession final : public Session {
   std::uint64_t scene_revision_ = 1;
   std::string scene_json_;
   std::string scene_name_;
-  RecordInfo record_info_{};
   std::optional<std::string> fault_;
 
   std::thread thread_;

@@ -11,12 +11,14 @@
 //    axes again (nothing re-activates by itself);
 //  - `sim pause` is the emergency stop: every axis IDLE at once, latched as a fault;
 //    `resume` is refused while faulted, `step` is refused, `rate` accepts 1 only;
-//  - scene ops (load_scene, spawn, remove) and record are refused, naming the op;
+//  - scene ops (load_scene, spawn, remove) are refused, naming the op; record writes the
+//    same CSV as in the simulation (session_recording.hpp), a row per tick the loop runs;
 //  - scene_json is flat ground plus the robot's parts; the chassis stands at its nominal
 //    pose (not measured), hubs and arcs follow the encoders (robot_parts.hpp).
 
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -28,6 +30,7 @@
 
 #include <wheg/core/control_loop.hpp>
 #include <wheg/core/session.hpp>
+#include <wheg/core/session_recording.hpp>
 #include <wheg/core/tick_timing.hpp>
 #include <wheg/hardware/can_bus.hpp>
 #include <wheg/hardware/clock.hpp>
@@ -52,6 +55,7 @@ struct ControllerCatalog {
 struct HardwareSessionConfig {
   RobotDescription robot;
   std::string bus_name;  // "slcan:/dev/ttyACM0": shown as the session's scene
+  std::filesystem::path data_dir = "wheg-data";  // recordings
   std::string controller = "kuramoto";
   ControllerParams params;
   double period_s = 0.02;  // the paper's 50 Hz
@@ -143,7 +147,8 @@ class HardwareSession final : public Session {
   bool stopping_ = false;
   bool paused_ = false;
   double rtf_ = 0.0;
-  TickTiming tick_timing_;  // its own lock; read by status()
+  TickTiming tick_timing_;      // its own lock; read by status()
+  SessionRecording recording_;  // the record op (loop thread; info() from any)
   std::string controller_name_;
   ControllerParams controller_params_;
   std::optional<std::string> fault_;

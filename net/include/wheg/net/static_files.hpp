@@ -28,10 +28,6 @@ inline constexpr std::string_view kDataPrefix = "/data/";
 // True when the path of `target` (query and fragment cut) is "/data" or starts with "/data/".
 bool is_data_target(std::string_view target);
 
-// A file name `record` may write: letters, digits, '.', '_', '-', at most 128 bytes, ending in
-// ".csv", not starting with '.'.
-bool is_plain_csv_name(std::string_view name);
-
 // "/data/<file>.csv" -> that regular file directly in `root`. The name is percent-decoded and
 // must be a plain csv name (no folders: "..", "/", backslashes and NUL are forbidden, other names
 // not_found); symlinks out of `root` are forbidden. "/data" and "/data/" are found with

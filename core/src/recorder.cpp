@@ -3,9 +3,9 @@
 #include <fstream>
 #include <ostream>
 
-#include <wheg/engine/recorder.hpp>
+#include <wheg/core/recorder.hpp>
 
-namespace wheg::engine {
+namespace wheg {
 namespace {
 
 constexpr std::size_t kFixedColumns = 9 + 4 * kHubCount + 4;
@@ -138,4 +138,4 @@ Status Recorder::close() {
   return {};
 }
 
-}  // namespace wheg::engine
+}  // namespace wheg

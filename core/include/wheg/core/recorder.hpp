@@ -17,7 +17,7 @@
 #include <wheg/core/expected.hpp>
 #include <wheg/core/session.hpp>
 
-namespace wheg::engine {
+namespace wheg {
 
 // One row, as pointers into whatever holds the tick (a TickRecord, a Snapshot).
 struct RecordRow {
@@ -75,4 +75,4 @@ class Recorder {
   std::string line_;  // reused between rows
 };
 
-}  // namespace wheg::engine
+}  // namespace wheg
