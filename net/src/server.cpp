@@ -588,20 +588,28 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     }
     const StaticLookup lookup =
         resolve_static_path(shared_.config.web_root, view(request.target()));
+    if (refused(request, lookup, "not found\n")) return;
+    send_file(request, lookup.file, mime_type(lookup.file.filename().string()), "");
+  }
+
+  // Answers a lookup that found nothing to send (true), with the reason except for a miss,
+  // whose body the route chooses; false when there is a file to send.
+  bool refused(const http::request<http::string_body>& request, const StaticLookup& lookup,
+               const std::string& not_found_body) {
     switch (lookup.result) {
       case StaticLookup::Result::bad_request:
         respond(request, http::status::bad_request, lookup.reason + "\n");
-        return;
+        return true;
       case StaticLookup::Result::forbidden:
         respond(request, http::status::forbidden, lookup.reason + "\n");
-        return;
+        return true;
       case StaticLookup::Result::not_found:
-        respond(request, http::status::not_found, "not found\n");
-        return;
+        respond(request, http::status::not_found, not_found_body);
+        return true;
       case StaticLookup::Result::found:
         break;
     }
-    send_file(request, lookup.file, mime_type(lookup.file.filename().string()), "");
+    return false;
   }
 
   // GET /data/<file>.csv: a recording, as an attachment; GET /data/: the listing (JSON).
@@ -612,19 +620,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       return;
     }
     const StaticLookup lookup = resolve_data_path(shared_.config.data_root, view(request.target()));
-    switch (lookup.result) {
-      case StaticLookup::Result::bad_request:
-        respond(request, http::status::bad_request, lookup.reason + "\n");
-        return;
-      case StaticLookup::Result::forbidden:
-        respond(request, http::status::forbidden, lookup.reason + "\n");
-        return;
-      case StaticLookup::Result::not_found:
-        respond(request, http::status::not_found, lookup.reason + "\n");
-        return;
-      case StaticLookup::Result::found:
-        break;
-    }
+    if (refused(request, lookup, lookup.reason + "\n")) return;
     if (lookup.listing) {
       std::string listing = data_listing_json(shared_.config.data_root);
       if (request.method() == http::verb::head) {

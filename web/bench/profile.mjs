@@ -4,14 +4,10 @@
 // server binary; QUERY is appended to the page URL (e.g. "?quality=high").
 
 import { chromium } from 'playwright-core';
-import { startServer, stopServer } from '../support/wheg.mjs';
+import { chromiumOptions, startServer, stopServer } from '../support/wheg.mjs';
 
 const { child, port } = await startServer({ scene: process.env.SCENE ?? 'uniform-2' });
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-    '--disable-sync', '--no-first-run', '--use-gl=swiftshader', '--enable-unsafe-swiftshader'],
-});
+const browser = await chromium.launch(chromiumOptions);
 const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
 await page.goto(`http://127.0.0.1:${port}/${process.env.QUERY ?? ''}`);
 await page.waitForFunction(() => window.wheg?.view.parts.length > 0, null, { timeout: 10000 });

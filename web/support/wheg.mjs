@@ -12,6 +12,15 @@ export const repoRoot = path.resolve(here, '..', '..');
 export const whegBin = process.env.WHEG_BIN ?? path.join(repoRoot, 'build', 'release', 'app', 'wheg');
 export const webRoot = path.join(here, '..', 'dist');
 
+// Debian's chromium, headless, with software WebGL (SwiftShader) and nothing that talks to
+// the network: how the page tests and the benchmarks run it. CHROMIUM names another binary.
+export const chromiumOptions = {
+  executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync',
+    '--use-gl=swiftshader', '--enable-unsafe-swiftshader'],
+};
+
 // Resolves to { child, port, output() } once the server printed its URL.
 export function startServer({ port = 0, scene = 'flat', data, args = [] } = {}) {
   return new Promise((resolve, reject) => {

@@ -8,6 +8,7 @@ import { mkdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
+import { chromiumOptions } from '../support/wheg.mjs';
 import WebSocket from 'ws';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -82,14 +83,10 @@ async function until(predicate, timeoutMs, what) {
   }
 }
 
-const launchArgs = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-  '--use-gl=swiftshader', '--enable-unsafe-swiftshader'];
-
 before(async () => {
   mkdirSync(artifacts, { recursive: true });
   ({ child: server, port } = await startServer());
-  browser = await chromium.launch({ executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args: launchArgs });
+  browser = await chromium.launch(chromiumOptions);
   page = await browser.newPage({ viewport: { width: 1400, height: 850 }, acceptDownloads: true });
   await page.goto(`http://127.0.0.1:${port}/`);
 });
