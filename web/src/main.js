@@ -124,11 +124,20 @@ function yawOf(q) {
 
 const wrap = (a) => Math.atan2(Math.sin(a), Math.cos(a));
 
+// Status texts change with every state frame (50 Hz): write only what differs, and the time
+// to a tenth of a second, so that the page does not lay itself out 50 times a second.
+const shownText = new Map();
+function setText(id, text) {
+  if (shownText.get(id) === text) return;
+  shownText.set(id, text);
+  $(id).textContent = text;
+}
+
 conn.onStream('state', (s) => {
   const prev = page.lastState;
   page.lastState = s;
-  $('sim-time').textContent = s.t.toFixed(2);
-  $('rtf').textContent = s.rtf?.toFixed(2) ?? '-';
+  setText('sim-time', s.t.toFixed(1));
+  setText('rtf', s.rtf?.toFixed(2) ?? '-');
   if (s.scene_rev !== undefined && s.scene_rev !== page.sceneRevision) {
     page.sceneRevision = s.scene_rev;
     refreshScene().catch(showError);
@@ -152,9 +161,9 @@ conn.onStream('state', (s) => {
     offsets.push(s.hubs[2 * i + 1].pos - s.hubs[2 * i].pos, s.targets.pos[2 * i + 1] - s.targets.pos[2 * i]);
   }
   plots.push('offset', s.t, offsets);
-  $('hud-v').textContent = s.command.v.toFixed(2);
-  $('hud-w').textContent = s.command.w.toFixed(2);
-  $('hud-h').textContent = s.command.h.toFixed(3);
+  setText('hud-v', s.command.v.toFixed(2));
+  setText('hud-w', s.command.w.toFixed(2));
+  setText('hud-h', s.command.h.toFixed(3));
 });
 
 conn.onStream('controller', (c) => {

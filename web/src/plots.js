@@ -74,6 +74,7 @@ export class Plot {
     this.pushed = 0; // samples pushed, ever
     this.drawn = -1; // `pushed` at the last draw
     this.lastDraw = -Infinity;
+    this.visible = true; // on screen (Plots keeps it current); hidden plots are not redrawn
   }
 
   push(t, values) {
@@ -121,6 +122,15 @@ export class Plots {
     this.scrollS = 0;
     this.plots = {};
     this.last = null;
+    // Only plots on screen are redrawn: the side panel scrolls, and most plots are below
+    // its fold most of the time. One scrolled into view is due at once (it has new samples).
+    this.observer = typeof IntersectionObserver === 'undefined' ? null
+      : new IntersectionObserver((entries) => {
+        for (const e of entries) {
+          const plot = this.plots[e.target.dataset.plot];
+          if (plot) plot.visible = e.isIntersecting;
+        }
+      });
   }
 
   add(key, title, series, unit) {
@@ -129,6 +139,7 @@ export class Plots {
     div.dataset.plot = key;
     this.root.appendChild(div);
     this.plots[key] = new Plot(div, title, series, unit);
+    this.observer?.observe(div);
     return this.plots[key];
   }
 
@@ -142,13 +153,13 @@ export class Plots {
     for (const p of Object.values(this.plots)) p.draw(this.windowS, this.scrollS);
   }
 
-  // Called every animation frame: redraws the one plot most overdue, if it has new samples
-  // and its last redraw is at least periodMs old.
+  // Called every animation frame: redraws the one visible plot most overdue, if it has new
+  // samples and its last redraw is at least periodMs old.
   drawDue(now, periodMs) {
     if (this.paused) return;
     let due = null;
     for (const p of Object.values(this.plots)) {
-      if (p.pushed === p.drawn || now - p.lastDraw < periodMs) continue;
+      if (!p.visible || p.pushed === p.drawn || now - p.lastDraw < periodMs) continue;
       if (!due || p.lastDraw < due.lastDraw) due = p;
     }
     if (!due) return;
