@@ -13,7 +13,7 @@ const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.hos
 const conn = new Connection(wsUrl);
 const teleop = new Teleop();
 // ?quality=low|high|auto (default auto: low on software WebGL), and for profiling
-// ?aa=0|1, ?shadows=0|1, ?lambert=0|1, ?coarse=0|1, ?adaptive=0|1, ?dpr=N, ?terrain_tris=N,
+// ?aa=0|1, ?shadows=0|1, ?lambert=0|1, ?coarse=0|1, ?adaptive=0|1, ?baked=0|1, ?dpr=N, ?terrain_tris=N,
 // ?plot_hz=N.
 const query = new URLSearchParams(location.search);
 const flag = (name) => (query.has(name) ? query.get(name) !== '0' : undefined);
@@ -25,6 +25,7 @@ const view = new View3D($('canvas3d'), renderSettings(query.get('quality') ?? 'a
   dpr: query.has('dpr') ? Number(query.get('dpr')) : undefined,
   terrainTriangles: query.has('terrain_tris') ? Number(query.get('terrain_tris')) : undefined,
   adaptive: flag('adaptive'),
+  baked: flag('baked'),
 }));
 const plots = new Plots($('plots'));
 const page = { sceneRevision: -1, lastState: null, controllers: null, holder: '-' };

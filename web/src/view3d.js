@@ -8,6 +8,13 @@ import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js
 
 const PATH_POINTS = 20000;
 
+// The lights. The sun keeps its direction: it follows the robot at this offset.
+const SUN_OFFSET_M = new THREE.Vector3(-2, -3, 6);
+const SUN_INTENSITY = 2.2;
+const SKY_COLOUR = new THREE.Color(0xffffff);
+const GROUND_COLOUR = new THREE.Color(0x806040);
+const HEMISPHERE_INTENSITY = 1.0;
+
 // True when WebGL runs in software (SwiftShader, llvmpipe): there every pixel, sample and
 // shadow-map texel costs CPU time, and the page falls back to the low quality settings.
 export function softwareWebGL() {
@@ -22,7 +29,8 @@ export function softwareWebGL() {
 
 // Render settings. quality 'high': antialiasing, shadows, physically based shading, pixel
 // ratio up to 2, full tessellation; 'low': none of those (Lambert shading, coarser shapes,
-// heightfields under 12000 triangles), pixel ratio 1; 'auto' (default): low
+// heightfields under 12000 triangles, static lighting of the terrain baked into its vertex
+// colours), pixel ratio 1; 'auto' (default): low
 // on software WebGL, else high. `overrides` (aa, shadows, lambert, coarse, dpr,
 // terrainTriangles; from the page's URL) change single settings, for profiling.
 export function renderSettings(quality = 'auto', overrides = {}) {
@@ -35,6 +43,9 @@ export function renderSettings(quality = 'auto', overrides = {}) {
     lambert: low, // Lambert shading instead of the physically based one
     coarse: low, // fewer triangles per capsule, cylinder and sphere
     maxTerrainTriangles: low ? 12000 : Infinity, // heightfields drawn every 2nd, 3rd... sample past it
+    // The terrain fills most of the view: lit once per vertex and drawn unlit, its pixels
+    // cost a fraction of Lambert's per-pixel lighting.
+    bakedTerrain: low,
     // Software WebGL is fill-rate bound: lower the drawing-buffer resolution (down to half)
     // while frames take longer than a 60 Hz display allows, raise it again when they fit.
     adaptiveResolution: low,
@@ -46,11 +57,13 @@ export function renderSettings(quality = 'auto', overrides = {}) {
   if (overrides.coarse !== undefined) settings.coarse = overrides.coarse;
   if (overrides.terrainTriangles !== undefined) settings.maxTerrainTriangles = overrides.terrainTriangles;
   if (overrides.adaptive !== undefined) settings.adaptiveResolution = overrides.adaptive;
+  if (overrides.baked !== undefined) settings.bakedTerrain = overrides.baked;
   return settings;
 }
 
 // Tessellation: `coarse` for software WebGL, where every triangle costs (20 arcs of 3
-// capsules each are most of the robot's triangles).
+// capsules each are most of the robot's triangles; a 6-sided capsule of 36 triangles still
+// reads as round at the size an arc is drawn).
 function geometryFor(shape, coarse = false) {
   let geometry;
   switch (shape.shape) {
@@ -62,12 +75,12 @@ function geometryFor(shape, coarse = false) {
       break;
     case 'cylinder': {
       // three's cylinders run along y; the simulator's along z.
-      geometry = new THREE.CylinderGeometry(shape.radius_m, shape.radius_m, shape.length_m, coarse ? 16 : 32);
+      geometry = new THREE.CylinderGeometry(shape.radius_m, shape.radius_m, shape.length_m, coarse ? 12 : 32);
       geometry.rotateX(Math.PI / 2);
       break;
     }
     case 'capsule': {
-      geometry = new THREE.CapsuleGeometry(shape.radius_m, shape.length_m, coarse ? 2 : 6, coarse ? 8 : 12);
+      geometry = new THREE.CapsuleGeometry(shape.radius_m, shape.length_m, coarse ? 1 : 6, coarse ? 6 : 12);
       geometry.rotateX(Math.PI / 2);
       break;
     }
@@ -117,8 +130,32 @@ function applyPose(object, p, q) {
   if (q) object.quaternion.set(q[1], q[2], q[3], q[0]); // wire order is w, x, y, z
 }
 
+// Lights an unlit geometry's vertex colours as the scene's Lambert materials would be lit
+// by the sun and the hemisphere light (three's physically based units: irradiance times
+// albedo over pi, in linear colour). For geometry that does not move.
+function bakeLighting(geometry, albedo) {
+  const normals = geometry.attributes.normal;
+  const colours = geometry.attributes.color;
+  const sun = SUN_OFFSET_M.clone().normalize();
+  const n = new THREE.Vector3();
+  const hemi = new THREE.Color();
+  for (let k = 0; k < normals.count; k++) {
+    n.fromBufferAttribute(normals, k);
+    const direct = SUN_INTENSITY * Math.max(0, n.dot(sun));
+    hemi.copy(GROUND_COLOUR).lerp(SKY_COLOUR, 0.5 * n.z + 0.5).multiplyScalar(HEMISPHERE_INTENSITY);
+    colours.setXYZ(
+      k,
+      (albedo.r * colours.getX(k) * (direct + hemi.r)) / Math.PI,
+      (albedo.g * colours.getY(k) * (direct + hemi.g)) / Math.PI,
+      (albedo.b * colours.getZ(k) * (direct + hemi.b)) / Math.PI,
+    );
+  }
+  colours.needsUpdate = true;
+}
+
 // The terrain drawn every `stride` samples (1: all), so that it stays under maxTriangles.
-function heightfieldMesh(t, material, maxTriangles = Infinity) {
+// baked: lighting baked into the vertex colours, drawn with an unlit material.
+function heightfieldMesh(t, material, maxTriangles = Infinity, baked = false) {
   const [sx, sy] = t.samples;
   let stride = 1;
   while (2 * Math.ceil((sx - 1) / stride) * Math.ceil((sy - 1) / stride) > maxTriangles) stride++;
@@ -163,6 +200,10 @@ function heightfieldMesh(t, material, maxTriangles = Infinity) {
   geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
   geometry.setIndex(index);
   geometry.computeVertexNormals();
+  if (baked) {
+    bakeLighting(geometry, material.color);
+    material = new THREE.MeshBasicMaterial({ vertexColors: true });
+  }
   material.vertexColors = true;
   const mesh = new THREE.Mesh(geometry, material);
   mesh.receiveShadow = true;
@@ -186,14 +227,16 @@ export class View3D {
     this.controls.target.set(0, 0, 0.1);
     this.controls.enableDamping = true;
 
-    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
-    sun.position.set(-2, -3, 6);
+    const sun = new THREE.DirectionalLight(0xffffff, SUN_INTENSITY);
+    sun.position.copy(SUN_OFFSET_M);
     sun.castShadow = settings.shadows;
     sun.shadow.mapSize.set(2048, 2048);
     for (const k of ['left', 'bottom']) sun.shadow.camera[k] = -4;
     for (const k of ['right', 'top']) sun.shadow.camera[k] = 4;
     this.sun = sun;
-    this.scene.add(sun, sun.target, new THREE.HemisphereLight(0xffffff, 0x806040, 1.0));
+    const hemisphere = new THREE.HemisphereLight(SKY_COLOUR, GROUND_COLOUR, HEMISPHERE_INTENSITY);
+    hemisphere.position.set(0, 0, 1); // the sky is up: +z here, not three's default +y
+    this.scene.add(sun, sun.target, hemisphere);
 
     this.world = new THREE.Group();
     this.robot = new THREE.Group();
@@ -239,7 +282,7 @@ export class View3D {
     const terrain = description.terrain ?? { kind: 'plane' };
     this.sceneName = description.name;
     if (terrain.kind === 'heightfield') {
-      this.world.add(heightfieldMesh(terrain, ground, this.settings.maxTerrainTriangles));
+      this.world.add(heightfieldMesh(terrain, ground, this.settings.maxTerrainTriangles, this.settings.bakedTerrain));
     } else {
       const plane = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), ground);
       plane.receiveShadow = true;
@@ -316,10 +359,12 @@ export class View3D {
     if (chassisP && this.pathCount < PATH_POINTS) {
       const last = this.pathCount > 0 ? this.path.geometry.attributes.position.array.subarray(3 * (this.pathCount - 1), 3 * this.pathCount) : null;
       if (!last || Math.hypot(chassisP[0] - last[0], chassisP[1] - last[1]) > 0.01) {
-        this.path.geometry.attributes.position.array.set([chassisP[0], chassisP[1], groundZ + 0.004], 3 * this.pathCount);
+        const positions = this.path.geometry.attributes.position;
+        positions.array.set([chassisP[0], chassisP[1], groundZ + 0.004], 3 * this.pathCount);
+        positions.addUpdateRange(3 * this.pathCount, 3); // upload the new point, not the whole buffer
+        positions.needsUpdate = true;
         this.pathCount++;
         this.path.geometry.setDrawRange(0, this.pathCount);
-        this.path.geometry.attributes.position.needsUpdate = true;
       }
     }
   }
@@ -382,7 +427,7 @@ export class View3D {
       const delta = new THREE.Vector3().subVectors(chassis, this.controls.target);
       this.controls.target.add(delta);
       this.camera.position.add(delta);
-      this.sun.position.set(chassis.x - 2, chassis.y - 3, 6);
+      this.sun.position.copy(chassis).add(SUN_OFFSET_M);
       this.sun.target.position.copy(chassis);
     }
     this.controls.update();
