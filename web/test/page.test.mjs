@@ -3,89 +3,33 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdirSync, readFileSync } from 'node:fs';
+import { mkdirSync, readFileSync, statSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { chromiumOptions } from '../support/wheg.mjs';
-import WebSocket from 'ws';
+import { chromiumOptions, Client, startServer, stopServer, until } from '../support/wheg.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '..', '..');
-const wheg = process.env.WHEG_BIN ?? path.join(root, 'build', 'release', 'app', 'wheg');
 const artifacts = process.env.WHEG_ARTIFACTS ?? path.join(root, 'build', 'web-artifacts');
-const webRoot = path.join(here, '..', 'dist');
 
 let server;
 let port;
 let browser;
 let page;
 
-function startServer(fixedPort = 0, scene = 'flat') {
-  return new Promise((resolve, reject) => {
-    const child = spawn(wheg, ['serve', '--port', String(fixedPort), '--web', webRoot, '--scene', scene,
-      '--data', path.join(artifacts, 'data')], { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '';
-    const timer = setTimeout(() => reject(new Error(`server did not start: ${out}`)), 20000);
-    child.stdout.on('data', (d) => {
-      out += d;
-      const m = /http:\/\/127\.0\.0\.1:(\d+)\//.exec(out);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ child, port: Number(m[1]) });
-      }
-    });
-    child.stderr.on('data', (d) => { out += d; });
-    child.on('exit', (code) => reject(new Error(`server exited ${code}: ${out}`)));
-  });
-}
-
-function stopServer(child) {
-  return new Promise((resolve) => {
-    child.removeAllListeners('exit');
-    child.on('exit', resolve);
-    child.kill('SIGTERM');
-  });
-}
+const serve = (fixedPort = 0) => startServer({ port: fixedPort, data: path.join(artifacts, 'data') });
 
 // A watching API client: get and state frames, never control.
 async function apiClient() {
-  const ws = new WebSocket(`ws://127.0.0.1:${port}/ws`, 'wheg.v1');
-  await new Promise((resolve, reject) => { ws.once('open', resolve); ws.once('error', reject); });
-  let nextId = 1;
-  const pending = new Map();
-  const client = { ws, state: null };
-  ws.on('message', (data) => {
-    const m = JSON.parse(data);
-    if (m.op === 'state') client.state = m;
-    if (m.op === 'reply' && pending.has(m.id)) {
-      pending.get(m.id)(m);
-      pending.delete(m.id);
-    }
-  });
-  client.request = (op, fields = {}) => new Promise((resolve) => {
-    const id = nextId++;
-    pending.set(id, resolve);
-    ws.send(JSON.stringify({ op, id, ...fields }));
-  });
+  const client = await Client.connect(port);
   await client.request('subscribe', { streams: ['state'], rate_hz: 20 });
   return client;
 }
 
-async function until(predicate, timeoutMs, what) {
-  const start = Date.now();
-  for (;;) {
-    const value = await predicate();
-    if (value) return value;
-    if (Date.now() - start > timeoutMs) throw new Error(`timed out waiting for ${what}`);
-    await new Promise((r) => setTimeout(r, 100));
-  }
-}
-
 before(async () => {
   mkdirSync(artifacts, { recursive: true });
-  ({ child: server, port } = await startServer());
+  ({ child: server, port } = await serve());
   browser = await chromium.launch(chromiumOptions);
   page = await browser.newPage({ viewport: { width: 1400, height: 850 }, acceptDownloads: true });
   await page.goto(`http://127.0.0.1:${port}/`);
@@ -118,32 +62,32 @@ test('connects and draws a non-blank 3D view within 5 s', async () => {
 
 test('holding W drives the robot forward and the plots move; releasing lets the deadman stop it', async () => {
   const api = await apiClient();
-  await until(() => api.state?.pose, 5000, 'a state frame');
-  const x0 = api.state.pose.p[0];
+  await until(() => api.latest.state?.pose, 5000, 'a state frame');
+  const x0 = api.latest.state.pose.p[0];
   const plotPoints0 = await page.evaluate(() => window.wheg.plots.plots.height.rings[0].count);
   await page.focus('body');
   await page.keyboard.down('w');
-  await until(() => api.state.command.v > 0 && api.state.pose.p[0] > x0 + 0.05, 8000, 'x to grow');
+  await until(() => api.latest.state.command.v > 0 && api.latest.state.pose.p[0] > x0 + 0.05, 8000, 'x to grow');
   await page.keyboard.up('w');
   const plotPoints1 = await page.evaluate(() => window.wheg.plots.plots.height.rings[0].count);
   assert.ok(plotPoints1 > plotPoints0, 'plots received samples');
-  await until(() => api.state.command.v === 0, 3000, 'the robot to be stopped');
+  await until(() => api.latest.state.command.v === 0, 3000, 'the robot to be stopped');
   // The legs bring the chassis to rest within a few centimetres (the gait settles); from
   // then on it stays.
-  const xAtStop = api.state.pose.p[0];
+  const xAtStop = api.latest.state.pose.p[0];
   let previous = xAtStop;
   await until(async () => {
     await new Promise((r) => setTimeout(r, 200));
-    const x = api.state.pose.p[0];
+    const x = api.latest.state.pose.p[0];
     const settled = Math.abs(x - previous) < 0.002;
     previous = x;
     return settled;
   }, 4000, 'the chassis to come to rest');
-  const xStopped = api.state.pose.p[0];
+  const xStopped = api.latest.state.pose.p[0];
   assert.ok(Math.abs(xStopped - xAtStop) < 0.1, `coasted ${(xStopped - xAtStop).toFixed(3)} m after the stop`);
   await new Promise((r) => setTimeout(r, 1500));
-  assert.ok(Math.abs(api.state.pose.p[0] - xStopped) < 0.01, 'robot stays where it stopped');
-  api.ws.close();
+  assert.ok(Math.abs(api.latest.state.pose.p[0] - xStopped) < 0.01, 'robot stays where it stopped');
+  await api.close();
 });
 
 test('the height slider changes the commanded h', async () => {
@@ -154,8 +98,8 @@ test('the height slider changes the commanded h', async () => {
     return Number(el.value);
   });
   assert.ok(Math.abs(h - 0.09) < 1e-9, `slider holds ${h}`);
-  await until(() => api.state && Math.abs(api.state.command.h - h) < 1e-9, 3000, `h = ${h}`);
-  api.ws.close();
+  await until(() => api.latest.state && Math.abs(api.latest.state.command.h - h) < 1e-9, 3000, `h = ${h}`);
+  await api.close();
 });
 
 test('switching controller and editing a parameter reach the server', async () => {
@@ -167,12 +111,12 @@ test('switching controller and editing a parameter reach the server', async () =
   await page.fill('#controller-form input[name=mu]', '1.5');
   await page.click('#controller-apply');
   await until(async () => (await api.request('get', { what: 'controllers' })).result.values.mu === 1.5, 5000, 'mu = 1.5');
-  api.ws.close();
+  await api.close();
 });
 
 test('record start and stop offer the finished recording as a CSV download', async () => {
   const api = await apiClient();
-  await until(() => api.state, 5000, 'a state frame');
+  await until(() => api.latest.state, 5000, 'a state frame');
   await page.click('#record-start');
   const status = await until(async () => {
     const s = (await api.request('get', { what: 'status' })).result;
@@ -180,8 +124,8 @@ test('record start and stop offer the finished recording as a CSV download', asy
   }, 5000, 'the recording to start');
   assert.match(status.record_file, /^page-.*\.csv$/);
   assert.equal(await page.isHidden('#record-link'), true, 'no link while recording');
-  const seq0 = api.state.seq;
-  await until(() => api.state.seq >= seq0 + 25, 5000, '25 ticks recorded');
+  const seq0 = api.latest.state.seq;
+  await until(() => api.latest.state.seq >= seq0 + 25, 5000, '25 ticks recorded');
   await page.click('#record-stop');
   await page.waitForSelector('#record-link:not([hidden])', { timeout: 5000 });
   const link = await page.$eval('#record-link', (a) => ({ href: a.getAttribute('href'), download: a.download, text: a.textContent }));
@@ -210,7 +154,7 @@ test('record start and stop offer the finished recording as a CSV download', asy
   assert.equal(fetched.type, 'text/csv; charset=utf-8');
   assert.equal(fetched.disposition, `attachment; filename="${status.record_file}"`);
   assert.equal(fetched.text, csv);
-  api.ws.close();
+  await api.close();
 });
 
 test('shows a server restart and reconnects by itself', async () => {
@@ -218,7 +162,7 @@ test('shows a server restart and reconnects by itself', async () => {
   server = null;
   await page.waitForFunction(() => document.getElementById('conn').dataset.state !== 'open', null, { timeout: 5000 });
   assert.match(await page.textContent('#conn'), /disconnected|connecting/);
-  ({ child: server } = await startServer(port));
+  ({ child: server } = await serve(port));
   await page.waitForFunction(() => document.getElementById('conn').dataset.state === 'open', null, { timeout: 10000 });
   assert.equal(await page.textContent('#control-holder'), 'this page');
 });
@@ -227,13 +171,62 @@ test('screenshot while driving over uniform-2 (CI artifact)', async () => {
   await page.selectOption('#scene-select', 'uniform-2');
   await page.click('#scene-load');
   const api = await apiClient();
-  await until(() => api.state && api.state.scene_rev > 1, 10000, 'the new scene');
+  await until(() => api.latest.state && api.latest.state.scene_rev > 1, 10000, 'the new scene');
   await page.focus('body');
   await page.keyboard.down('w');
-  await until(() => api.state.pose && api.state.pose.p[0] > 0.3, 15000, 'driving on uniform-2');
+  await until(() => api.latest.state.pose && api.latest.state.pose.p[0] > 0.3, 15000, 'driving on uniform-2');
   const file = path.join(artifacts, 'driving-uniform-2.png');
   await page.screenshot({ path: file });
   await page.keyboard.up('w');
-  api.ws.close();
-  assert.ok(file);
+  await api.close();
+  // A PNG of the whole page with the view drawn in it, not an empty file.
+  const png = readFileSync(file);
+  assert.equal(png.subarray(1, 4).toString(), 'PNG');
+  assert.ok(statSync(file).size > 50000, `${statSync(file).size} bytes`);
+});
+
+// The low quality mode draws the terrain unlit with its lighting baked into the vertex
+// colours: it must look like the Lambert-lit terrain it replaces (same lights, same units).
+test('the baked terrain looks like the lit one', async () => {
+  // The test page holds control: it loads the scene (again, when the test before did).
+  await page.selectOption('#scene-select', 'uniform-2');
+  await page.click('#scene-load');
+  const grab = async (baked) => {
+    const p = await browser.newPage({ viewport: { width: 800, height: 600 } });
+    await p.goto(`http://127.0.0.1:${port}/?quality=low&adaptive=0&dpr=0.5&baked=${baked}`);
+    await p.waitForFunction(() => window.wheg?.view.parts.length > 0 && window.wheg.view.sceneName === 'uniform-2', null, { timeout: 10000 });
+    const pixels = await p.evaluate(() => {
+      const { view } = window.wheg;
+      view.follow = false;
+      view.robot.visible = false;
+      view.path.visible = false;
+      // Looking down at the terrain only, from a fixed place.
+      view.controls.target.set(3, 0, 0);
+      view.camera.position.set(2.8, -0.4, 1.0);
+      view.controls.update();
+      view.render(performance.now());
+      const probe = document.createElement('canvas');
+      probe.width = 48;
+      probe.height = 48;
+      const g = probe.getContext('2d');
+      g.drawImage(document.getElementById('canvas3d'), 0, 0, 48, 48);
+      return Array.from(g.getImageData(0, 0, 48, 48).data);
+    });
+    await p.close();
+    return pixels;
+  };
+  const lit = await grab(0);
+  const baked = await grab(1);
+  let difference = 0;
+  let brightest = 0;
+  let darkest = 255;
+  for (let i = 0; i < lit.length; i += 4) {
+    for (let c = 0; c < 3; c++) difference += Math.abs(lit[i + c] - baked[i + c]);
+    const luma = lit[i] + lit[i + 1] + lit[i + 2];
+    brightest = Math.max(brightest, luma);
+    darkest = Math.min(darkest, luma);
+  }
+  const meanDifference = difference / ((lit.length / 4) * 3);
+  assert.ok(brightest - darkest > 40, `the terrain is shaded (luma span ${brightest - darkest})`);
+  assert.ok(meanDifference < 1, `mean difference ${meanDifference.toFixed(2)} of 255`);
 });
