@@ -29,7 +29,7 @@ export function softwareWebGL() {
 
 // Render settings. quality 'high': antialiasing, shadows, physically based shading, pixel
 // ratio up to 2, full tessellation; 'low': none of those (Lambert shading, coarser shapes,
-// heightfields under 12000 triangles, static lighting of the terrain baked into its vertex
+// heightfields under 12000 triangles, the static world's lighting baked into its vertex
 // colours), pixel ratio 1; 'auto' (default): low
 // on software WebGL, else high. `overrides` (aa, shadows, lambert, coarse, dpr,
 // terrainTriangles; from the page's URL) change single settings, for profiling.
@@ -43,9 +43,9 @@ export function renderSettings(quality = 'auto', overrides = {}) {
     lambert: low, // Lambert shading instead of the physically based one
     coarse: low, // fewer triangles per capsule, cylinder and sphere
     maxTerrainTriangles: low ? 12000 : Infinity, // heightfields drawn every 2nd, 3rd... sample past it
-    // The terrain fills most of the view: lit once per vertex and drawn unlit, its pixels
-    // cost a fraction of Lambert's per-pixel lighting.
-    bakedTerrain: low,
+    // The ground fills most of the view: the static world (terrain, ground, obstacles) lit
+    // once per vertex and drawn unlit costs a fraction of Lambert's per-pixel lighting.
+    bakedWorld: low,
     // Software WebGL is fill-rate bound: lower the drawing-buffer resolution (down to half)
     // while frames take longer than a 60 Hz display allows, raise it again when they fit.
     adaptiveResolution: low,
@@ -57,7 +57,7 @@ export function renderSettings(quality = 'auto', overrides = {}) {
   if (overrides.coarse !== undefined) settings.coarse = overrides.coarse;
   if (overrides.terrainTriangles !== undefined) settings.maxTerrainTriangles = overrides.terrainTriangles;
   if (overrides.adaptive !== undefined) settings.adaptiveResolution = overrides.adaptive;
-  if (overrides.baked !== undefined) settings.bakedTerrain = overrides.baked;
+  if (overrides.baked !== undefined) settings.bakedWorld = overrides.baked;
   return settings;
 }
 
@@ -130,17 +130,28 @@ function applyPose(object, p, q) {
   if (q) object.quaternion.set(q[1], q[2], q[3], q[0]); // wire order is w, x, y, z
 }
 
-// Lights an unlit geometry's vertex colours as the scene's Lambert materials would be lit
-// by the sun and the hemisphere light (three's physically based units: irradiance times
-// albedo over pi, in linear colour). For geometry that does not move.
-function bakeLighting(geometry, albedo) {
+// A static mesh's geometry in the world frame with its lighting baked into the vertex
+// colours, to be drawn unlit: lit as the scene's Lambert materials would light it by the
+// sun and the hemisphere light (three's physically based units: irradiance times albedo
+// over pi, in linear colour). Flat-shaded meshes get one normal per face. Attributes:
+// position and colour. The mesh's own geometry is disposed.
+function bakedGeometry(mesh) {
+  let geometry = mesh.geometry.clone();
+  mesh.geometry.dispose();
+  if (mesh.material.flatShading) {
+    if (geometry.index) geometry = geometry.toNonIndexed();
+    geometry.computeVertexNormals(); // unindexed: the face normal at each corner
+  }
+  const count = geometry.attributes.position.count;
+  if (!geometry.attributes.color) geometry.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * count).fill(1), 3));
   const normals = geometry.attributes.normal;
   const colours = geometry.attributes.color;
+  const albedo = mesh.material.color;
   const sun = SUN_OFFSET_M.clone().normalize();
   const n = new THREE.Vector3();
   const hemi = new THREE.Color();
-  for (let k = 0; k < normals.count; k++) {
-    n.fromBufferAttribute(normals, k);
+  for (let k = 0; k < count; k++) {
+    n.fromBufferAttribute(normals, k).applyQuaternion(mesh.quaternion);
     const direct = SUN_INTENSITY * Math.max(0, n.dot(sun));
     hemi.copy(GROUND_COLOUR).lerp(SKY_COLOUR, 0.5 * n.z + 0.5).multiplyScalar(HEMISPHERE_INTENSITY);
     colours.setXYZ(
@@ -150,12 +161,14 @@ function bakeLighting(geometry, albedo) {
       (albedo.b * colours.getZ(k) * (direct + hemi.b)) / Math.PI,
     );
   }
-  colours.needsUpdate = true;
+  mesh.updateMatrix();
+  geometry.applyMatrix4(mesh.matrix);
+  for (const name of Object.keys(geometry.attributes)) if (name !== 'position' && name !== 'color') geometry.deleteAttribute(name);
+  return geometry;
 }
 
 // The terrain drawn every `stride` samples (1: all), so that it stays under maxTriangles.
-// baked: lighting baked into the vertex colours, drawn with an unlit material.
-function heightfieldMesh(t, material, maxTriangles = Infinity, baked = false) {
+function heightfieldMesh(t, material, maxTriangles = Infinity) {
   const [sx, sy] = t.samples;
   let stride = 1;
   while (2 * Math.ceil((sx - 1) / stride) * Math.ceil((sy - 1) / stride) > maxTriangles) stride++;
@@ -200,10 +213,6 @@ function heightfieldMesh(t, material, maxTriangles = Infinity, baked = false) {
   geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
   geometry.setIndex(index);
   geometry.computeVertexNormals();
-  if (baked) {
-    bakeLighting(geometry, material.color);
-    material = new THREE.MeshBasicMaterial({ vertexColors: true });
-  }
   material.vertexColors = true;
   const mesh = new THREE.Mesh(geometry, material);
   mesh.receiveShadow = true;
@@ -282,7 +291,7 @@ export class View3D {
     const terrain = description.terrain ?? { kind: 'plane' };
     this.sceneName = description.name;
     if (terrain.kind === 'heightfield') {
-      this.world.add(heightfieldMesh(terrain, ground, this.settings.maxTerrainTriangles, this.settings.bakedTerrain));
+      this.world.add(heightfieldMesh(terrain, ground, this.settings.maxTerrainTriangles));
     } else {
       const plane = new THREE.Mesh(new THREE.PlaneGeometry(60, 60), ground);
       plane.receiveShadow = true;
@@ -299,6 +308,22 @@ export class View3D {
       applyPose(mesh, o.p, o.q);
       mesh.userData.id = o.id;
       this.world.add(mesh);
+    }
+    if (this.settings.bakedWorld) {
+      // Unlit, the static world needs one material: one draw call for the indexed geometry
+      // and one for the unindexed (flat-shaded) one, however many obstacles there are.
+      const meshes = this.world.children.filter((o) => o.isMesh);
+      const geometries = meshes.map(bakedGeometry);
+      for (const mesh of meshes) this.world.remove(mesh);
+      for (const indexed of [true, false]) {
+        const pieces = geometries.filter((g) => (g.index !== null) === indexed);
+        if (pieces.length === 0) continue;
+        const merged = pieces.length === 1 ? pieces[0] : mergeGeometries(pieces, false);
+        if (pieces.length > 1) for (const g of pieces) g.dispose();
+        this.world.add(new THREE.Mesh(merged, new THREE.MeshBasicMaterial({ vertexColors: true })));
+      }
+      ground.dispose();
+      rock.dispose();
     }
     const materials = {
       chassis: material({ color: '#30343f', metalness: 0.3, roughness: 0.5 }),

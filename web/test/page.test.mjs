@@ -185,48 +185,54 @@ test('screenshot while driving over uniform-2 (CI artifact)', async () => {
   assert.ok(statSync(file).size > 50000, `${statSync(file).size} bytes`);
 });
 
-// The low quality mode draws the terrain unlit with its lighting baked into the vertex
-// colours: it must look like the Lambert-lit terrain it replaces (same lights, same units).
-test('the baked terrain looks like the lit one', async () => {
-  // The test page holds control: it loads the scene (again, when the test before did).
-  await page.selectOption('#scene-select', 'uniform-2');
-  await page.click('#scene-load');
-  const grab = async (baked) => {
-    const p = await browser.newPage({ viewport: { width: 800, height: 600 } });
-    await p.goto(`http://127.0.0.1:${port}/?quality=low&adaptive=0&dpr=0.5&baked=${baked}`);
-    await p.waitForFunction(() => window.wheg?.view.parts.length > 0 && window.wheg.view.sceneName === 'uniform-2', null, { timeout: 10000 });
-    const pixels = await p.evaluate(() => {
-      const { view } = window.wheg;
-      view.follow = false;
-      view.robot.visible = false;
-      view.path.visible = false;
-      // Looking down at the terrain only, from a fixed place.
-      view.controls.target.set(3, 0, 0);
-      view.camera.position.set(2.8, -0.4, 1.0);
-      view.controls.update();
-      view.render(performance.now());
-      const probe = document.createElement('canvas');
-      probe.width = 48;
-      probe.height = 48;
-      const g = probe.getContext('2d');
-      g.drawImage(document.getElementById('canvas3d'), 0, 0, 48, 48);
-      return Array.from(g.getImageData(0, 0, 48, 48).data);
-    });
-    await p.close();
-    return pixels;
-  };
-  const lit = await grab(0);
-  const baked = await grab(1);
-  let difference = 0;
-  let brightest = 0;
-  let darkest = 255;
-  for (let i = 0; i < lit.length; i += 4) {
-    for (let c = 0; c < 3; c++) difference += Math.abs(lit[i + c] - baked[i + c]);
-    const luma = lit[i] + lit[i + 1] + lit[i + 2];
-    brightest = Math.max(brightest, luma);
-    darkest = Math.min(darkest, luma);
-  }
-  const meanDifference = difference / ((lit.length / 4) * 3);
-  assert.ok(brightest - darkest > 40, `the terrain is shaded (luma span ${brightest - darkest})`);
-  assert.ok(meanDifference < 1, `mean difference ${meanDifference.toFixed(2)} of 255`);
-});
+// The low quality mode draws the static world unlit, its lighting baked into the vertex
+// colours: it must look like the Lambert-lit world it replaces (same lights, same units).
+// uniform-2 is a smooth heightfield; pipe-rocks a plane, a cylinder and flat-shaded rocks.
+for (const { scene, target, camera } of [
+  { scene: 'uniform-2', target: [3, 0, 0], camera: [2.8, -0.4, 1.0] },
+  { scene: 'pipe-rocks', target: [1.2, 0, 0], camera: [0.4, -0.5, 0.5] },
+]) {
+  test(`the baked world looks like the lit one (${scene})`, async () => {
+    // The test page holds control: it loads the scene.
+    await page.selectOption('#scene-select', scene);
+    await page.click('#scene-load');
+    const grab = async (baked) => {
+      const p = await browser.newPage({ viewport: { width: 800, height: 600 } });
+      await p.goto(`http://127.0.0.1:${port}/?quality=low&adaptive=0&dpr=0.5&baked=${baked}`);
+      await p.waitForFunction((name) => window.wheg?.view.parts.length > 0 && window.wheg.view.sceneName === name, scene, { timeout: 10000 });
+      const pixels = await p.evaluate(([t, c]) => {
+        const { view } = window.wheg;
+        view.follow = false;
+        view.robot.visible = false;
+        view.path.visible = false;
+        // Looking down at the world only, from a fixed place.
+        view.controls.target.set(...t);
+        view.camera.position.set(...c);
+        view.controls.update();
+        view.render(performance.now());
+        const probe = document.createElement('canvas');
+        probe.width = 48;
+        probe.height = 48;
+        const g = probe.getContext('2d');
+        g.drawImage(document.getElementById('canvas3d'), 0, 0, 48, 48);
+        return Array.from(g.getImageData(0, 0, 48, 48).data);
+      }, [target, camera]);
+      await p.close();
+      return pixels;
+    };
+    const lit = await grab(0);
+    const baked = await grab(1);
+    let difference = 0;
+    let brightest = 0;
+    let darkest = Infinity;
+    for (let i = 0; i < lit.length; i += 4) {
+      for (let c = 0; c < 3; c++) difference += Math.abs(lit[i + c] - baked[i + c]);
+      const luma = lit[i] + lit[i + 1] + lit[i + 2];
+      brightest = Math.max(brightest, luma);
+      darkest = Math.min(darkest, luma);
+    }
+    const meanDifference = difference / ((lit.length / 4) * 3);
+    assert.ok(brightest - darkest > 40, `the view is shaded (luma span ${brightest - darkest})`);
+    assert.ok(meanDifference < 1, `mean difference ${meanDifference.toFixed(2)} of 255`);
+  });
+}
