@@ -127,8 +127,10 @@ void SimSession::stop() {
     std::lock_guard lock(mutex_);
     stopping_ = true;
   }
+  tasks_.close();
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
+  tasks_.drop();
   if (rig_.loop) rig_.loop->stop();
   recording_.close();
 }
@@ -194,16 +196,15 @@ void SimSession::run() {
   auto window_start = next;
   double window_sim_s = 0.0;
   for (;;) {
-    std::deque<std::function<void()>> tasks;
     bool paused = false;
     double rate = 1.0;
     {
       std::lock_guard lock(mutex_);
       if (stopping_) return;
-      tasks.swap(tasks_);
       paused = paused_;
       rate = rate_;
     }
+    const auto tasks = tasks_.take();
     for (auto& task : tasks) task();
 
     const bool stepping = steps_left_ > 0;
@@ -237,14 +238,14 @@ void SimSession::run() {
     if (paused_ && steps_left_ == 0) {
       rtf_ = 0.0;
       wake_.wait_for(lock, std::chrono::milliseconds(50),
-                     [this] { return stopping_ || !tasks_.empty() || !paused_; });
+                     [this] { return stopping_ || tasks_.pending() || !paused_; });
       next = Clock::now();
     } else if (rate_ > 0.0 && steps_left_ == 0) {
       next += std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(config_.period_s / rate_));
       // Fell far behind (a slow step, a debugger): catch up from now, do not spiral.
       if (next < now - std::chrono::milliseconds(200)) next = now;
-      wake_.wait_until(lock, next, [this] { return stopping_ || !tasks_.empty(); });
+      wake_.wait_until(lock, next, [this] { return stopping_ || tasks_.pending(); });
     } else {
       next = now;
     }
@@ -253,15 +254,7 @@ void SimSession::run() {
 
 Status SimSession::call(std::function<Status()> task) {
   if (!thread_.joinable()) return task();  // not started: the caller owns the rig
-  auto promise = std::make_shared<std::promise<Status>>();
-  auto future = promise->get_future();
-  {
-    std::lock_guard lock(mutex_);
-    if (stopping_) return Error{"the session is stopping", ""};
-    tasks_.push_back([task = std::move(task), promise] { promise->set_value(task()); });
-  }
-  wake_.notify_all();
-  return future.get();
+  return tasks_.call(std::move(task));
 }
 
 DriveLimits SimSession::drive_limits() const {

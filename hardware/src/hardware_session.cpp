@@ -1,5 +1,4 @@
 #include <chrono>
-#include <future>
 #include <nlohmann/json.hpp>
 
 #include <wheg/hardware/hardware_session.hpp>
@@ -146,12 +145,11 @@ void HardwareSession::run() {
   window_start_ = clock_.now();
   window_ticks_ = 0;
   for (;;) {
-    std::deque<std::function<void()>> tasks;
     {
       std::lock_guard lock(mutex_);
       if (stopping_) return;
-      tasks.swap(tasks_);
     }
+    const auto tasks = tasks_.take();
     for (auto& task : tasks) task();
     if (tasks.empty() && !loop_->faulted()) {
       tick_timing_.tick(std::chrono::steady_clock::now(), config_.period_s);
@@ -189,23 +187,16 @@ void HardwareSession::stop() {
     std::lock_guard lock(mutex_);
     stopping_ = true;
   }
-  wake_.notify_all();
+  tasks_.close();
   if (thread_.joinable()) thread_.join();
+  tasks_.drop();
   backend_.stop();
   recording_.close();
 }
 
 Status HardwareSession::call(std::function<Status()> task) {
   if (!thread_.joinable()) return task();  // not started: the caller owns the loop
-  auto promise = std::make_shared<std::promise<Status>>();
-  auto future = promise->get_future();
-  {
-    std::lock_guard lock(mutex_);
-    if (stopping_) return Error{"the session is stopping", ""};
-    tasks_.push_back([task = std::move(task), promise] { promise->set_value(task()); });
-  }
-  wake_.notify_all();
-  return future.get();
+  return tasks_.call(std::move(task));
 }
 
 // ---- fast paths --------------------------------------------------------------------------

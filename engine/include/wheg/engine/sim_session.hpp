@@ -7,7 +7,6 @@
 
 #include <atomic>
 #include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -18,6 +17,7 @@
 #include <vector>
 
 #include <wheg/core/control_loop.hpp>
+#include <wheg/core/loop_tasks.hpp>
 #include <wheg/core/session.hpp>
 #include <wheg/core/session_recording.hpp>
 #include <wheg/core/tick_timing.hpp>
@@ -97,7 +97,8 @@ class SimSession final : public Session {
   void tick_once();
   void publish_snapshot();
   void refresh_scene_json();
-  // Runs `task` on the loop thread between ticks and waits for it.
+  // Runs `task` on the loop thread between ticks and waits for it (directly when the loop
+  // has not started).
   Status call(std::function<Status()> task);
   SessionStatus status_locked() const;
 
@@ -123,7 +124,6 @@ class SimSession final : public Session {
   // Shared, under mutex_.
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<std::function<void()>> tasks_;
   bool stopping_ = false;
   bool paused_ = false;
   double rate_ = 1.0;
@@ -133,6 +133,12 @@ class SimSession final : public Session {
   std::string scene_json_;
   std::string scene_name_;
   std::optional<std::string> fault_;
+
+  // Under its own lock; a queued task wakes the loop (through mutex_, so it is not lost).
+  LoopTasks tasks_{[this] {
+    std::lock_guard lock(mutex_);
+    wake_.notify_all();
+  }};
 
   std::thread thread_;
 };

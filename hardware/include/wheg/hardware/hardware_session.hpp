@@ -16,8 +16,6 @@
 //  - scene_json is flat ground plus the robot's parts; the chassis stands at its nominal
 //    pose (not measured), hubs and arcs follow the encoders (robot_parts.hpp).
 
-#include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -29,6 +27,7 @@
 #include <vector>
 
 #include <wheg/core/control_loop.hpp>
+#include <wheg/core/loop_tasks.hpp>
 #include <wheg/core/session.hpp>
 #include <wheg/core/session_recording.hpp>
 #include <wheg/core/tick_timing.hpp>
@@ -142,8 +141,6 @@ class HardwareSession final : public Session {
 
   // Shared, under mutex_.
   mutable std::mutex mutex_;
-  std::condition_variable wake_;
-  std::deque<std::function<void()>> tasks_;
   bool stopping_ = false;
   bool paused_ = false;
   double rtf_ = 0.0;
@@ -152,6 +149,8 @@ class HardwareSession final : public Session {
   std::string controller_name_;
   ControllerParams controller_params_;
   std::optional<std::string> fault_;
+
+  LoopTasks tasks_;  // the loop never sleeps on them: it ticks at the bus's pace
 
   std::thread thread_;
 };
