@@ -47,7 +47,9 @@ export function renderSettings(quality = 'auto', overrides = {}) {
     // once per vertex and drawn unlit costs a fraction of Lambert's per-pixel lighting.
     bakedWorld: low,
     // Software WebGL is fill-rate bound: lower the drawing-buffer resolution (down to half)
-    // while frames take longer than a 60 Hz display allows, raise it again when they fit.
+    // while frames take longer than a 60 Hz display allows. It rises again only when frames
+    // come in under 13 ms, which a 60 Hz display never shows (its frames are 16.7 ms however
+    // fast they are drawn): there the buffer stays at the size that fitted.
     adaptiveResolution: low,
   };
   if (overrides.aa !== undefined) settings.antialias = overrides.aa;
