@@ -51,10 +51,18 @@ conn.addEventListener('state', (e) => {
 });
 conn.addEventListener('error-reply', (e) => showError(e.detail));
 
+// The scene list shows the scene the server runs (whichever of the list and the scene
+// arrives first).
+function selectCurrentScene() {
+  const select = $('scene-select');
+  if ([...select.options].some((o) => o.value === view.sceneName)) select.value = view.sceneName;
+}
+
 async function refreshScene() {
   const scene = await conn.request('get', { what: 'scene' });
   view.setScene(scene);
   page.sceneRevision = scene.revision ?? page.sceneRevision;
+  selectCurrentScene();
 }
 
 async function refreshControllers() {
@@ -89,6 +97,7 @@ async function refreshScenes() {
   const scenes = await conn.request('get', { what: 'scenes' });
   const names = scenes.scenes ?? scenes;
   $('scene-select').replaceChildren(...names.map((s) => new Option(s.name ?? s, s.name ?? s)));
+  selectCurrentScene();
 }
 
 async function takeControl() {

@@ -236,3 +236,13 @@ for (const { scene, target, camera } of [
     assert.ok(meanDifference < 1, `mean difference ${meanDifference.toFixed(2)} of 255`);
   });
 }
+
+test('a page opened on a running scene shows it as the current one', async () => {
+  await page.selectOption('#scene-select', 'step-15cm');
+  await page.click('#scene-load');
+  const p = await browser.newPage({ viewport: { width: 800, height: 600 } });
+  await p.goto(`http://127.0.0.1:${port}/`);
+  await p.waitForFunction(() => window.wheg?.view.sceneName === 'step-15cm', null, { timeout: 10000 });
+  await p.waitForFunction(() => document.getElementById('scene-select').value === 'step-15cm', null, { timeout: 5000 });
+  await p.close();
+});
