@@ -395,7 +395,21 @@ Status HardwareBackend::read(RobotState& state) {
   if (auto s = drain(); !s) return s;
   const Nanoseconds now = clock_.now();
   if (auto s = check_safety(now); !s) return s;
+  fill_state(now, state);
+  return {};
+}
 
+Status HardwareBackend::observe(RobotState& state) {
+  if (phase_ == Phase::unconfigured) return Error{"not configured", "hardware"};
+  if (config_.request_estimates) {
+    if (auto s = send_to_all(cs::Request{cs::cmd::get_encoder_estimates}); !s) return s;
+  }
+  if (auto s = drain(); !s) return s;  // only a bus failure
+  fill_state(clock_.now(), state);
+  return {};
+}
+
+void HardwareBackend::fill_state(Nanoseconds now, RobotState& state) const {
   std::array<double, kHubCount> pos_rev{};
   std::array<double, kHubCount> vel_rev_s{};
   const auto& axes = axes_.axes();
@@ -411,7 +425,6 @@ Status HardwareBackend::read(RobotState& state) {
     state.hubs[hub].vel_rad_s = vel_rad_s[hub];
   }
   state.has_body_pose = false;
-  return {};
 }
 
 Status HardwareBackend::write(const HubTargets& targets) {

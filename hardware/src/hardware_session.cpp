@@ -58,6 +58,8 @@ Status HardwareSession::activate(std::unique_ptr<Controller> controller) {
   const auto names = controller_->state_names();
   state_names_ = std::make_shared<const std::vector<std::string>>(names.begin(), names.end());
   fault_reported_ = false;
+  idle_state_.reset();
+  idle_ticks_ = 0;
   window_start_ = clock_.now();
   window_ticks_ = 0;
   if (!started) {
@@ -103,9 +105,11 @@ void HardwareSession::tick_once() {
     if (!loop_->faulted()) emergency_stop("deadman: no drive command within deadman_s");
   }
   if (loop_->faulted()) {
-    // Idle: keep draining the bus (so it never fills) at the control period.
-    RobotState ignored;
-    (void)backend_.read(ignored);
+    // Idle: keep draining the bus (so it never fills) at the control period, and keep the
+    // telemetry going with what the boards still report (wheels turned by hand).
+    RobotState observed = idle_state_.value_or(loop_->last().state);
+    if (backend_.observe(observed)) idle_state_ = observed;
+    ++idle_ticks_;
     clock_.sleep_until(clock_.now() + seconds_to_ns(config_.period_s));
     return;
   }
@@ -117,15 +121,17 @@ void HardwareSession::tick_once() {
 void HardwareSession::publish_snapshot() {
   auto snap = std::make_shared<Snapshot>();
   const TickRecord& last = loop_->last();
-  snap->seq = last.seq;
-  snap->state = last.state;
+  // While faulted the loop only observes: its ticks count on, the hubs are what the boards
+  // report, the targets and the command are the last ones sent.
+  snap->seq = last.seq + idle_ticks_;
+  snap->state = idle_state_ && loop_->faulted() ? *idle_state_ : last.state;
   snap->command = last.command;
   snap->deadman_stopped = deadman_stopped_;
   snap->targets = last.targets;
   snap->controller_state_names = state_names_;
   const auto values = controller_->state_values();
   snap->controller_state_values.assign(values.begin(), values.end());
-  parts_.poses(last.state.hubs, last.command.h_m, part_poses_);
+  parts_.poses(snap->state.hubs, last.command.h_m, part_poses_);
   snap->parts = part_poses_;
   snap->scene_revision = 1;
   snap->rate = 1.0;

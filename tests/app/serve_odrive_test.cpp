@@ -304,6 +304,11 @@ TEST(ServeOdrive, DrivesTheEmulatedRobotFaultsOnSilenceResetsAndStopsCleanly) {
     ASSERT_EQ(p["ok"], true) << p.dump();
     expect_idle("e-stop", pressed);
     wait_fault("e-stop");
+    // While faulted the telemetry goes on: time runs, the hubs are what the boards report.
+    const double t0_s = get_status(*client)["result"]["t"];
+    std::this_thread::sleep_for(300ms);
+    const double t1_s = get_status(*client)["result"]["t"];
+    EXPECT_GT(t1_s - t0_s, 0.2) << "the state froze at the fault";
     reset_and_wait_closed_loop();
   }
 

@@ -322,6 +322,66 @@ TEST(HardwareBackendSafety, EmergencyStopIdlesAtOnceAndSaysWhy) {
   EXPECT_GE(s.rig.backend.fault()->t_s, 0.0);
 }
 
+// A hand on the wheels: every motor turns at a constant rate whatever the axis does (the
+// plant overwrites the motion the motor model computed).
+class TurnedByHand final : public AxisPlant {
+ public:
+  explicit TurnedByHand(double rate_rev_s) : rate_rev_s_(rate_rev_s) {}
+  void attach(std::span<EmulatedAxis> axes) override {
+    start_rev_.clear();
+    for (const auto& a : axes) start_rev_.push_back(a.pos_rev);
+    t_s_ = 0.0;
+  }
+  void step(std::span<EmulatedAxis> axes, double dt_s) override {
+    t_s_ += dt_s;
+    for (std::size_t i = 0; i < axes.size(); ++i) {
+      axes[i].pos_rev = start_rev_[i] + rate_rev_s_ * t_s_;
+      axes[i].vel_rev_s = rate_rev_s_;
+    }
+  }
+
+ private:
+  double rate_rev_s_;
+  double t_s_ = 0.0;
+  std::vector<double> start_rev_;
+};
+
+TEST(HardwareBackendSafety, WhileFaultedObserveFollowsTheWheelsAndMovesNothing) {
+  for (const bool request_estimates : {false, true}) {
+    SCOPED_TRACE(request_estimates ? "estimates by RTR" : "cyclic estimates");
+    HardwareConfig hc;
+    hc.request_estimates = request_estimates;
+    EmulatorConfig ec;
+    if (request_estimates) ec.encoder_period_s = 1e6;  // no cyclic estimates: RTR answers only
+    Started s(ec, hc);
+    ASSERT_EQ(run_until_fault(s.loop, 10), 10);
+    s.rig.backend.emergency_stop("e-stop");
+    TurnedByHand hand(0.5);
+    s.rig.emu.set_plant(&hand);
+    RobotState before;
+    ASSERT_TRUE(s.rig.backend.observe(before).ok());
+    RobotState after = before;
+    for (int i = 0; i < 50; ++i) {  // 1 s at 50 Hz
+      s.rig.clock.advance(20ms);
+      ASSERT_TRUE(s.rig.backend.observe(after).ok());
+    }
+    // Each hub moved as 0.5 motor turns per second make it (gearing and side signs).
+    std::array<double, kHubCount> turned_rev{};
+    turned_rev.fill(0.5 * (after.t_s - before.t_s));
+    const auto expected = kin::hubs_from_motor_turns(default_robot(), turned_rev);
+    for (std::size_t hub = 0; hub < kHubCount; ++hub) {
+      EXPECT_NEAR(after.hubs[hub].pos_rad - before.hubs[hub].pos_rad, expected[hub], 0.02)
+          << "hub " << hub;
+    }
+    EXPECT_NEAR(after.t_s - before.t_s, 1.0, 0.021);
+    // Still latched, every axis still IDLE.
+    RobotState ignored;
+    EXPECT_FALSE(s.rig.backend.read(ignored).ok());
+    EXPECT_TRUE(s.rig.emu.all_in_state(cs::axis_state::idle));
+    s.rig.emu.set_plant(nullptr);
+  }
+}
+
 TEST(HardwareBackendSafety, EmergencyStopFromAnotherThread) {
   Started s;
   std::atomic<bool> go{false};

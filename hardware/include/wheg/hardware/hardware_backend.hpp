@@ -96,6 +96,13 @@ class HardwareBackend final : public Backend {
 
   // Any thread: sends IDLE to every axis now and latches a stop_request fault with the reason.
   void emergency_stop(std::string_view reason) noexcept;
+
+  // Loop thread, while faulted (every axis IDLE): drains the bus and reports the encoder
+  // estimates the boards still send, so that telemetry follows wheels turned by hand. No
+  // safety checks (a fault is latched already) and nothing that moves an axis; with
+  // request_estimates it asks for new estimates. Estimates of a silent board stay as they
+  // were last heard. Fails only when unconfigured or when the bus fails.
+  Status observe(RobotState& state);
   // Any thread.
   bool faulted() const { return fault_flag_.load(); }
   std::optional<HardwareFault> fault() const;
@@ -113,6 +120,7 @@ class HardwareBackend final : public Backend {
   Status fault_status() const;
   Status drain();
   Status check_safety(Nanoseconds now);
+  void fill_state(Nanoseconds now, RobotState& state) const;  // the axes' estimates as hubs
   void send_idle_all(std::string* first_error) noexcept;
   Status send_to_all(const cansimple::Body& body);
   Status fail_activation(Error error);

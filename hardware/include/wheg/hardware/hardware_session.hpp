@@ -136,6 +136,8 @@ class HardwareSession final : public Session {
   std::vector<PartPose> part_poses_;
   bool deadman_stopped_ = false;
   bool fault_reported_ = false;
+  std::optional<RobotState> idle_state_;  // while faulted: what the boards still report
+  std::uint64_t idle_ticks_ = 0;          // loop ticks since the fault
   Nanoseconds window_start_{0};
   std::uint64_t window_ticks_ = 0;
 
