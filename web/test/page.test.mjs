@@ -90,6 +90,26 @@ test('holding W drives the robot forward and the plots move; releasing lets the 
   await api.close();
 });
 
+test('the on-screen joystick drives by touch', async () => {
+  const api = await apiClient();
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: true, maxTouchPoints: 1 });
+  const pad = await page.locator('#joystick').boundingBox();
+  const x = pad.x + pad.width / 2;
+  const touch = (type, y) => cdp.send('Input.dispatchTouchEvent', { type, touchPoints: y === undefined ? [] : [{ x, y }] });
+  // A finger on the pad's centre, pushed up (forward): the robot is commanded forward.
+  await touch('touchStart', pad.y + pad.height / 2);
+  await touch('touchMove', pad.y + pad.height * 0.15);
+  await until(() => api.latest.state?.command.v > 0.15, 3000, 'a forward command from the joystick');
+  assert.ok(Math.abs(api.latest.state.command.w) < 0.05, `turn ${api.latest.state.command.w}`);
+  // Lifted: the command goes back to zero.
+  await touch('touchEnd');
+  await until(() => api.latest.state.command.v === 0, 3000, 'the command to stop');
+  await cdp.send('Emulation.setTouchEmulationEnabled', { enabled: false });
+  await cdp.detach();
+  await api.close();
+});
+
 test('the height slider changes the commanded h', async () => {
   const api = await apiClient();
   const h = await page.$eval('#height', (el) => {
