@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
-#include <wheg/engine/sim_session.hpp>
+#include <wheg/engine/scene_document.hpp>
 
 namespace wheg::engine {
 namespace {

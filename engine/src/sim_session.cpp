@@ -3,6 +3,7 @@
 #include <future>
 #include <nlohmann/json.hpp>
 
+#include <wheg/engine/scene_document.hpp>
 #include <wheg/engine/sim_session.hpp>
 #include <wheg/robot/height_extension.hpp>
 #include <wheg/robot/robot_json.hpp>

@@ -143,9 +143,4 @@ class SimSession final : public Session {
   std::thread thread_;
 };
 
-// The scene document of Session::scene_json(): terrain (a grid thinned to at most
-// `max_grid` samples a side), obstacles with their ids, and the robot's parts with their
-// shapes in part frames, in the order of Snapshot::parts.
-std::string scene_document(const World& world, std::uint64_t revision, std::size_t max_grid);
-
 }  // namespace wheg::engine
