@@ -4,28 +4,18 @@
 // appended to the page URL ("?quality=high", "?aa=0", see src/main.js); WEB_DIST serves
 // another build of the page.
 
-import { spawn } from 'node:child_process';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { chromiumOptions } from '../support/wheg.mjs';
+import { chromiumOptions, startServer, stopServer } from '../support/wheg.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const root = path.resolve(here, '..', '..');
-const wheg = process.env.WHEG_BIN ?? path.join(root, 'build', 'release', 'app', 'wheg');
 const seconds = Number(process.env.FPS_SECONDS ?? 8);
 
-const server = spawn(wheg, ['serve', '--port', '0', '--web', process.env.WEB_DIST ?? path.join(here, '..', 'dist'), '--scene', process.env.SCENE ?? 'uniform-2'],
-  { stdio: ['ignore', 'pipe', 'inherit'] });
-const port = await new Promise((resolve) => {
-  let out = '';
-  server.stdout.on('data', (d) => {
-    out += d;
-    const m = /:(\d+)\//.exec(out);
-    if (m) resolve(Number(m[1]));
-  });
+const { child: server, port } = await startServer({
+  scene: process.env.SCENE ?? 'uniform-2',
+  web: process.env.WEB_DIST ?? path.join(here, '..', 'dist'),
 });
-
 const browser = await chromium.launch(chromiumOptions);
 const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
 await page.goto(`http://127.0.0.1:${port}/${process.env.QUERY ?? ''}`);
@@ -71,4 +61,4 @@ console.log(`frames ${gaps.length} in ${result.elapsed.toFixed(1)} s: ${(gaps.le
 console.log(`frame interval ms: median ${pct(0.5).toFixed(2)}, p95 ${pct(0.95).toFixed(2)}, p99 ${pct(0.99).toFixed(2)}, max ${gaps[gaps.length - 1].toFixed(2)}`);
 console.log(`state frames received: ${(result.states / result.elapsed).toFixed(1)} per s`);
 await browser.close();
-server.kill('SIGTERM');
+await stopServer(server);

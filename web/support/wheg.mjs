@@ -21,12 +21,22 @@ export const chromiumOptions = {
     '--use-gl=swiftshader', '--enable-unsafe-swiftshader'],
 };
 
-// Resolves to { child, port, output() } once the server printed its URL.
-export function startServer({ port = 0, scene = 'flat', data, args = [] } = {}) {
+// Servers still running when this process exits (a test or bench that threw) are stopped
+// with it, so that none is left behind.
+const running = new Set();
+process.on('exit', () => {
+  for (const child of running) child.kill('SIGTERM');
+});
+
+// Resolves to { child, port, output() } once the server printed its URL. `web`: the page's
+// folder (default: the built page).
+export function startServer({ port = 0, scene = 'flat', data, args = [], web = webRoot } = {}) {
   return new Promise((resolve, reject) => {
-    const argv = ['serve', '--port', String(port), '--web', webRoot, '--scene', scene, ...args];
+    const argv = ['serve', '--port', String(port), '--web', web, '--scene', scene, ...args];
     if (data) argv.push('--data', data);
     const child = spawn(whegBin, argv, { stdio: ['ignore', 'pipe', 'pipe'] });
+    running.add(child);
+    child.once('exit', () => running.delete(child));
     let out = '';
     const timer = setTimeout(() => reject(new Error(`server did not start: ${out}`)), 20000);
     const onExit = (code) => reject(new Error(`server exited ${code}: ${out}`));
