@@ -32,7 +32,8 @@ export function softwareWebGL() {
 // heightfields under 12000 triangles, the static world's lighting baked into its vertex
 // colours), pixel ratio 1; 'auto' (default): low
 // on software WebGL, else high. `overrides` (aa, shadows, lambert, coarse, dpr,
-// terrainTriangles; from the page's URL) change single settings, for profiling.
+// terrainTriangles, adaptive, baked; from the page's URL) change single settings, for
+// profiling.
 export function renderSettings(quality = 'auto', overrides = {}) {
   const low = quality === 'low' || (quality !== 'high' && softwareWebGL());
   const settings = {
