@@ -81,4 +81,11 @@ std::uint64_t EventLog::last_seq() const {
   return next_seq_ - 1;
 }
 
+void publish_session_event(DriveMailbox& mailbox, const SnapshotSlot& snapshot, EventLog& log,
+                           EventKind kind, std::string source, std::string message) {
+  if (kind == EventKind::control) mailbox.stop_now();
+  const auto snap = snapshot.load();
+  log.push(snap ? snap->state.t_s : 0.0, kind, std::move(source), std::move(message));
+}
+
 }  // namespace wheg

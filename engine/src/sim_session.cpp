@@ -282,9 +282,7 @@ EventBatch SimSession::events_after(std::uint64_t after_seq, std::size_t max_cou
 }
 
 void SimSession::publish_event(EventKind kind, std::string source, std::string message) {
-  if (kind == EventKind::control) mailbox_.stop_now();  // the operator changed: stop first
-  const auto snap = snapshot_.load();
-  events_.push(snap ? snap->state.t_s : 0.0, kind, std::move(source), std::move(message));
+  publish_session_event(mailbox_, snapshot_, events_, kind, std::move(source), std::move(message));
 }
 
 SessionStatus SimSession::status_locked() const {

@@ -336,4 +336,10 @@ class EventLog {
   std::uint64_t next_seq_ = 1;
 };
 
+// Session::publish_event as every session does it: the event is logged at the latest
+// snapshot's time, and a control hand-over first stops the robot (the new operator starts
+// from rest).
+void publish_session_event(DriveMailbox& mailbox, const SnapshotSlot& snapshot, EventLog& log,
+                           EventKind kind, std::string source, std::string message);
+
 }  // namespace wheg
