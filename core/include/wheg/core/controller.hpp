@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include <wheg/core/controller_params.hpp>
 #include <wheg/core/drive_command.hpp>
 #include <wheg/core/expected.hpp>
 #include <wheg/core/robot_state.hpp>
@@ -31,6 +32,14 @@ class Controller {
   // One tick. Must not allocate or block on success. A failed Status (a refused command,
   // a plugin fault, a non-finite target) makes the loop stop the robot.
   virtual Status update(const ControllerInput& input, HubTargets& targets) = 0;
+
+  // Changes parameters on the running controller, keeping its state (oscillator phases):
+  // `params` names every parameter, already validated against the schema. A controller
+  // that cannot returns an Error with code "unsupported"; the caller then makes a new one.
+  virtual Status set_params(const ControllerParams& /*params*/) {
+    return Error{"this controller cannot change parameters while running", "params",
+                 "unsupported"};
+  }
 
   // Internal state for telemetry and logs (phases, amplitudes, frequencies): the names are
   // fixed after construction, the values change every tick.

@@ -11,9 +11,12 @@ namespace wheg {
 
 // What went wrong with user input: `field` names the JSON path, flag or quantity
 // (e.g. "wheels[2].four_bar.CB_m"), `message` says the allowed range.
+// `code` is machine-readable for callers that must tell failures apart ("out_of_range",
+// "unknown_name", "bad_parameter", "unsupported", ...); empty where nobody needs to.
 struct Error {
   std::string message;
   std::string field;
+  std::string code{};
 
   // "field: message", or just the message when no field applies.
   std::string describe() const { return field.empty() ? message : field + ": " + message; }

@@ -28,6 +28,7 @@
 #include <string_view>
 #include <vector>
 
+#include <wheg/core/controller_params.hpp>
 #include <wheg/core/drive_command.hpp>
 #include <wheg/core/expected.hpp>
 #include <wheg/core/robot_state.hpp>
@@ -139,22 +140,6 @@ struct SimAction {
   std::uint32_t steps = 1;            // step: control ticks to run, then stay paused
   double rate = 1.0;                  // rate: 1 real time, 0 as fast as possible
   std::optional<std::uint64_t> seed;  // reset: new seed, else the current one
-};
-
-// One controller parameter as the controller's schema describes it.
-struct ParamSpec {
-  std::string name;
-  std::string unit;  // "rad/s", "1", ...
-  std::string description;
-  double default_value = 0.0;
-  double min = 0.0;  // inclusive range
-  double max = 0.0;
-};
-
-struct ControllerInfo {
-  std::string name;
-  std::string description;
-  std::vector<ParamSpec> params;
 };
 
 struct ParamValue {
