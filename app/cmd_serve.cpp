@@ -38,10 +38,10 @@ constexpr const char* kUsage =
     "--token T: only clients that present T may take control. Recordings go to --data\n"
     "(default ./wheg-data). SIGINT or SIGTERM stop it cleanly (odrive: every axis IDLE).\n";
 
-// The plugin registry as a catalog of either session (both take the same factory).
-template <typename Catalog>
-Catalog make_catalog(std::shared_ptr<const controllers::Registry> registry) {
-  Catalog catalog;
+// The plugin registry as the controller catalog of a session on `robot`.
+ControllerCatalog make_catalog(std::shared_ptr<const controllers::Registry> registry,
+                               const RobotDescription& robot) {
+  ControllerCatalog catalog;
   for (const auto& plugin : registry->plugins()) {
     ControllerInfo info{plugin.name, plugin.description, {}};
     for (const auto& p : plugin.params) {
@@ -50,8 +50,7 @@ Catalog make_catalog(std::shared_ptr<const controllers::Registry> registry) {
     }
     catalog.available.push_back(std::move(info));
   }
-  catalog.create = [registry](const std::string& name, const controllers::ParamValues& params,
-                              const RobotDescription& robot) {
+  catalog.create = [registry, robot](const std::string& name, const ControllerParams& params) {
     return registry->create(name, robot, params);
   };
   return catalog;
@@ -128,8 +127,9 @@ int serve_odrive(CommandContext& ctx, Common common, const std::string& can_text
   config.initial_command.h_m = 0.10;
   config.hardware.firmware = *fw;
   config.realtime_priority = rt_priority;
-  auto session = hw::HardwareSession::create(
-      std::move(config), make_catalog<hw::ControllerCatalog>(common.registry), *bus.value(), clock);
+  ControllerCatalog catalog = make_catalog(common.registry, config.robot);
+  auto session =
+      hw::make_hardware_session(std::move(config), std::move(catalog), *bus.value(), clock);
   if (!session) return report_bad_input(ctx, "serve", session.error());
   if (auto s = (*session)->start(); !s) {
     ctx.err << "wheg serve: the axes did not activate: " << s.error().describe()
@@ -253,8 +253,8 @@ int cmd_serve(CommandContext& ctx) {
   config.rate = *rate;
   config.seed = static_cast<std::uint64_t>(*seed);
   config.initial_command.h_m = 0.10;
-  auto session = engine::SimSession::create(std::move(config),
-                                            make_catalog<engine::ControllerCatalog>(registry));
+  ControllerCatalog catalog = make_catalog(registry, config.robot);
+  auto session = engine::make_sim_session(std::move(config), std::move(catalog));
   if (!session) return report_bad_input(ctx, "serve", session.error());
   (*session)->start();
   Running running{session->get(), [&session] { (*session)->stop(); }};

@@ -55,9 +55,11 @@ std::shared_ptr<const Snapshot> SnapshotSlot::load() const {
 
 EventLog::EventLog(std::size_t capacity) : capacity_(std::max<std::size_t>(capacity, 1)) {}
 
-std::uint64_t EventLog::push(double t_s, EventKind kind, std::string source, std::string message) {
+std::uint64_t EventLog::push(double t_s, EventKind kind, std::string code, std::string source,
+                             std::string message) {
   const std::lock_guard lock(mutex_);
-  SessionEvent event{next_seq_++, t_s, kind, std::move(source), std::move(message)};
+  SessionEvent event{next_seq_++,       t_s, kind, std::move(code), std::move(source),
+                     std::move(message)};
   events_.push_back(std::move(event));
   while (events_.size() > capacity_) events_.pop_front();
   return events_.back().seq;
@@ -79,13 +81,6 @@ EventBatch EventLog::after(std::uint64_t after_seq, std::size_t max_count) const
 std::uint64_t EventLog::last_seq() const {
   const std::lock_guard lock(mutex_);
   return next_seq_ - 1;
-}
-
-void publish_session_event(DriveMailbox& mailbox, const SnapshotSlot& snapshot, EventLog& log,
-                           EventKind kind, std::string source, std::string message) {
-  if (kind == EventKind::control) mailbox.stop_now();
-  const auto snap = snapshot.load();
-  log.push(snap ? snap->state.t_s : 0.0, kind, std::move(source), std::move(message));
 }
 
 }  // namespace wheg

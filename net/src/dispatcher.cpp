@@ -28,6 +28,12 @@ std::string session_error(const Parsed& parsed, const Error& error) {
   return error_reply(parsed, ErrorCode::rejected, error.message, error.field);
 }
 
+// Scenes and obstacles exist only where the world is simulated.
+std::string no_simulation(const Parsed& parsed) {
+  return error_reply(parsed, ErrorCode::rejected,
+                     "not available here: the real robot has no scenes or obstacles", "op");
+}
+
 std::string subscriptions_result(const Subscriptions& subs) {
   std::string out;
   JsonWriter w(out);
@@ -82,18 +88,15 @@ std::string Dispatcher::label(std::uint64_t client_id) const {
   return text;
 }
 
-void Dispatcher::release_effects(std::uint64_t client_id, const std::string& who, SteadyTime now) {
-  (void)client_id;
-  // The operator is gone: stop now rather than wait for the deadman.
-  DriveCommand stop;
-  if (const auto snapshot = session_.latest()) stop = snapshot->command;
-  stop.v_m_s = 0.0;
-  stop.w_rad_s = 0.0;
-  (void)session_.drive(DriveRequest{stop, kDefaultDeadmanS, now});
-  session_.publish_event(EventKind::control, "net", who + " released control");
+void Dispatcher::hand_over(bool taken, const std::string& who) {
+  // The one place a change of operator stops the robot: the one leaving does not wait for
+  // the deadman, the one arriving starts from rest.
+  session_.stop_motion();
+  session_.publish_event(EventKind::control, taken ? "control_taken" : "control_released", "net",
+                         who + (taken ? " took control" : " released control"));
 }
 
-void Dispatcher::disconnected(std::uint64_t client_id, SteadyTime now) {
+void Dispatcher::disconnected(std::uint64_t client_id, SteadyTime /*now*/) {
   std::string who;
   bool released = false;
   {
@@ -108,7 +111,7 @@ void Dispatcher::disconnected(std::uint64_t client_id, SteadyTime now) {
   }
   if (released) {
     try {
-      release_effects(client_id, who + " left;", now);
+      hand_over(false, who + " left;");
     } catch (const std::exception&) {
       // The session is failing already; nothing more to do for a leaving client.
     }
@@ -128,7 +131,7 @@ std::string Dispatcher::handle(std::uint64_t client_id, const Parsed& parsed, Su
 std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, Subscriptions* subs,
                                 SteadyTime now) {
   const Request& request = *parsed.request;
-  if (const auto* op = std::get_if<HelloOp>(&request)) return hello(client_id, parsed, *op, now);
+  if (const auto* op = std::get_if<HelloOp>(&request)) return hello(client_id, parsed, *op);
   if (requires_control(request)) {
     const std::lock_guard lock(mutex_);
     if (holder_ != client_id) {
@@ -143,7 +146,7 @@ std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, S
       [&](const auto& op) -> std::string {
         using T = std::decay_t<decltype(op)>;
         if constexpr (std::is_same_v<T, HelloOp>) {
-          return hello(client_id, parsed, op, now);
+          return hello(client_id, parsed, op);
         } else if constexpr (std::is_same_v<T, SubscribeOp>) {
           if (!subs) return error_reply(parsed, ErrorCode::internal, "no subscription state");
           const double rate = op.rate_hz.value_or(kDefaultRateHz);
@@ -168,18 +171,24 @@ std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, S
           if (!list) return session_error(parsed, list.error());
           return encode_ok(parsed.id, parsed.op, encode_controllers(*list));
         } else if constexpr (std::is_same_v<T, SceneOp>) {
-          if (const auto status = session_.load_scene(op.source); !status) {
+          SimulationControl* sim = session_.simulation();
+          if (sim == nullptr) return no_simulation(parsed);
+          if (const auto status = sim->load_scene(op.source); !status) {
             return session_error(parsed, status.error());
           }
           return encode_ok(parsed.id, parsed.op, encode_status(session_.status()));
         } else if constexpr (std::is_same_v<T, SpawnOp>) {
-          const auto id = session_.spawn(op.spec);
+          SimulationControl* sim = session_.simulation();
+          if (sim == nullptr) return no_simulation(parsed);
+          const auto id = sim->spawn(op.spec);
           if (!id) return session_error(parsed, id.error());
           std::string out;
           JsonWriter(out).begin_object().key("obstacle").string(*id).end_object();
           return encode_ok(parsed.id, parsed.op, out);
         } else if constexpr (std::is_same_v<T, RemoveOp>) {
-          if (const auto status = session_.remove(op.id); !status) {
+          SimulationControl* sim = session_.simulation();
+          if (sim == nullptr) return no_simulation(parsed);
+          if (const auto status = sim->remove(op.id); !status) {
             return session_error(parsed, status.error());
           }
           std::string out;
@@ -196,8 +205,7 @@ std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, S
       request);
 }
 
-std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op,
-                              SteadyTime now) {
+std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op) {
   bool took = false;
   bool released = false;
   std::string who;
@@ -226,8 +234,8 @@ std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, con
     }
     holder = holder_;
   }
-  if (took) session_.publish_event(EventKind::control, "net", who + " took control");
-  if (released) release_effects(client_id, who, now);
+  if (took) hand_over(true, who);
+  if (released) hand_over(false, who);
 
   std::string out;
   JsonWriter w(out);
@@ -291,8 +299,11 @@ std::string Dispatcher::get(const Parsed& parsed, const GetOp& op) {
       return encode_ok(parsed.id, parsed.op, encode_status(session_.status()));
     case GetWhat::controllers:
       return encode_ok(parsed.id, parsed.op, encode_controllers(session_.controllers()));
-    case GetWhat::scenes:
-      return encode_ok(parsed.id, parsed.op, encode_scenes(session_.scenes()));
+    case GetWhat::scenes: {
+      const SimulationControl* sim = session_.simulation();
+      return encode_ok(parsed.id, parsed.op,
+                       encode_scenes(sim != nullptr ? sim->scenes() : std::vector<std::string>{}));
+    }
     case GetWhat::scene:
     case GetWhat::robot: {
       const std::string text =

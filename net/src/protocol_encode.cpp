@@ -338,6 +338,7 @@ std::string encode_event_frame(const SessionEvent& event, std::uint64_t missed) 
   w.key("seq").integer(event.seq);
   w.key("t").exact(event.t_s);
   w.key("kind").string(to_string(event.kind));
+  w.key("code").string(event.code);
   w.key("source").string(event.source);
   w.key("message").string(event.message);
   if (missed > 0) w.key("missed").integer(missed);

@@ -78,7 +78,7 @@ void FakeSession::tick_once() {
 void FakeSession::tick_locked(SteadyTime now) {
   const auto take = mailbox_.take(now);
   if (take.deadman_tripped) {
-    events_.push(t_s_, EventKind::deadman, "loop", "no drive command in time: stopped");
+    events_.push(t_s_, EventKind::deadman, "deadman", "loop", "no drive command in time: stopped");
   }
   applied_ = take.command;
   deadman_ = take.deadman_stopped;
@@ -159,13 +159,18 @@ EventBatch FakeSession::events_after(std::uint64_t after_seq, std::size_t max_co
   return events_.after(after_seq, max_count);
 }
 
-void FakeSession::publish_event(EventKind kind, std::string source, std::string message) {
+void FakeSession::stop_motion() {
+  mailbox_.stop_now();
+}
+
+void FakeSession::publish_event(EventKind kind, std::string code, std::string source,
+                                std::string message) {
   double t = 0.0;
   {
     const std::lock_guard lock(mutex_);
     t = t_s_;
   }
-  events_.push(t, kind, std::move(source), std::move(message));
+  events_.push(t, kind, std::move(code), std::move(source), std::move(message));
 }
 
 SessionStatus FakeSession::status() const {
@@ -246,7 +251,8 @@ Expected<ControllerList> FakeSession::change_controller(const ControllerChange& 
     }
     if (target != controller_) {
       controller_ = target;
-      events_.push(t_s_, EventKind::controller, "session", "switched to " + target);
+      events_.push(t_s_, EventKind::controller, "controller_changed", "session",
+                   "switched to " + target);
     }
   }
   return controllers();
@@ -271,7 +277,7 @@ Status FakeSession::load_scene(const SceneSource& source) {
   }
   obstacles_.clear();
   ++scene_revision_;
-  events_.push(t_s_, EventKind::scene, "session", "loaded " + scene_);
+  events_.push(t_s_, EventKind::scene, "scene_loaded", "session", "loaded " + scene_);
   return {};
 }
 

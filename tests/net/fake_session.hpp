@@ -28,7 +28,7 @@ struct FakeSessionOptions {
   std::chrono::milliseconds slow_op_delay{0};  // load_scene takes this long
 };
 
-class FakeSession final : public Session {
+class FakeSession final : public Session, public SimulationControl {
  public:
   explicit FakeSession(FakeSessionOptions options = {});
   ~FakeSession() override;
@@ -38,13 +38,16 @@ class FakeSession final : public Session {
   // Session
   DriveLimits drive_limits() const override;
   Status drive(const DriveRequest& request) override;
+  void stop_motion() override;
   std::shared_ptr<const Snapshot> latest() const override;
   EventBatch events_after(std::uint64_t after_seq, std::size_t max_count) const override;
-  void publish_event(EventKind kind, std::string source, std::string message) override;
+  void publish_event(EventKind kind, std::string code, std::string source,
+                     std::string message) override;
   SessionStatus status() const override;
   Expected<SessionStatus> sim(const SimAction& action) override;
   ControllerList controllers() const override;
   Expected<ControllerList> change_controller(const ControllerChange& change) override;
+  // SimulationControl
   std::vector<std::string> scenes() const override;
   Status load_scene(const SceneSource& source) override;
   Expected<std::string> spawn(const ObstacleSpec& spec) override;
@@ -52,6 +55,7 @@ class FakeSession final : public Session {
   std::string scene_json() const override;
   std::string robot_json() const override;
   Expected<RecordInfo> record(const RecordRequest& request) override;
+  SimulationControl* simulation() override { return this; }
 
   // Test hooks.
   void tick_once();  // one loop tick (when run_loop is false)

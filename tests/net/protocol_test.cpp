@@ -407,11 +407,12 @@ TEST(Protocol, ControllerContactsAndEventFrames) {
   EXPECT_EQ(contacts["contacts"][0]["arc"], 4);
   EXPECT_DOUBLE_EQ(contacts["contacts"][0]["f"][2].get<double>(), 30.0);
 
-  const SessionEvent event{9, 1.25, EventKind::deadman, "loop", "stopped\n"};
+  const SessionEvent event{9, 1.25, EventKind::deadman, "deadman", "loop", "stopped\n"};
   const Json frame = Json::parse(encode_event_frame(event, 3));
   EXPECT_EQ(frame["op"], "event");
   EXPECT_EQ(frame["seq"], 9);
   EXPECT_EQ(frame["kind"], "deadman");
+  EXPECT_EQ(frame["code"], "deadman");
   EXPECT_EQ(frame["message"], "stopped\n");
   EXPECT_EQ(frame["missed"], 3);
   EXPECT_FALSE(Json::parse(encode_event_frame(event))["missed"].is_number());

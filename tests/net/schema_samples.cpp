@@ -136,7 +136,7 @@ int main() {
     emit("server/event", true, encode_event_frame(event));
   }
   emit("server/event", true,
-       encode_event_frame(SessionEvent{3, 1.0, EventKind::fault, "x", "y"}, 2));
+       encode_event_frame(SessionEvent{3, 1.0, EventKind::fault, "fault", "x", "y"}, 2));
   emit("server/reply", true,
        encode_error("", "", ProtocolError{ErrorCode::too_large, "limit", "message"}));
   return 0;

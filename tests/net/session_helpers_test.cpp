@@ -114,7 +114,7 @@ TEST(SnapshotSlot, ConcurrentPublishAndLoad) {
 TEST(EventLog, CursorsAndOverflow) {
   EventLog log(4);
   EXPECT_TRUE(log.after(0, 10).events.empty());
-  for (int i = 0; i < 3; ++i) log.push(0.1 * i, EventKind::info, "test", std::to_string(i));
+  for (int i = 0; i < 3; ++i) log.push(0.1 * i, EventKind::info, "note", "test", std::to_string(i));
   auto batch = log.after(0, 10);
   ASSERT_EQ(batch.events.size(), 3u);
   EXPECT_EQ(batch.events[0].seq, 1u);
@@ -125,7 +125,7 @@ TEST(EventLog, CursorsAndOverflow) {
   EXPECT_TRUE(log.after(3, 10).events.empty());
   EXPECT_TRUE(log.after(~std::uint64_t{0}, 10).events.empty());
 
-  for (int i = 3; i < 10; ++i) log.push(0.0, EventKind::fault, "test", std::to_string(i));
+  for (int i = 3; i < 10; ++i) log.push(0.0, EventKind::fault, "fault", "test", std::to_string(i));
   batch = log.after(0, 10);
   ASSERT_EQ(batch.events.size(), 4u);  // capacity
   EXPECT_EQ(batch.events.front().seq, 7u);

@@ -30,7 +30,7 @@ struct TickRecord {
 
 class ControlLoop {
  public:
-  // Both references must outlive the loop.
+  // Both must outlive the loop (or the next start_on / switch_controller).
   ControlLoop(Backend& backend, Controller& controller, double period_s);
 
   double period_s() const { return period_s_; }
@@ -39,23 +39,29 @@ class ControlLoop {
   const TickRecord& last() const { return last_; }
 
   // configure + activate the backend, then reset the controller from the measured state.
+  // The tick number and the last command carry on from before (a restart is not a new
+  // session).
   Status start(std::uint64_t seed);
-
+  // The same on another backend (a simulated world rebuilt around the robot).
+  Status start_on(Backend& backend, std::uint64_t seed);
   // Resets the controller from the measured state of a backend that is already active
   // (a controller switch mid-run): the backend's lifecycle is left alone.
   Status resume(std::uint64_t seed);
+  // Hands the loop to another controller (which must outlive the loop or the next switch)
+  // and resumes: tick number and last command carry on.
+  Status switch_controller(Controller& controller, std::uint64_t seed);
 
   // One cycle. On any failure the backend is stopped, the fault is kept, and every later
   // tick returns the same error until start() is called again.
   Status tick(const DriveCommand& command);
 
-  void stop() noexcept { backend_.stop(); }
+  void stop() noexcept { backend_->stop(); }
 
  private:
   Status fail(std::string source, const Error& error);
 
-  Backend& backend_;
-  Controller& controller_;
+  Backend* backend_;
+  Controller* controller_;
   double period_s_;
   std::uint64_t seq_ = 0;
   TickRecord last_{};

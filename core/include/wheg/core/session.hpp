@@ -1,15 +1,17 @@
 #pragma once
-// The interactive simulation as the network layer sees it. Declared here, implemented in
-// engine/ (and by test doubles), used by net/; only app/ knows both sides.
+// A robot session, simulated or real, as the network layer sees it. Declared here,
+// implemented once by the SessionRunner (session_runner.hpp) over the simulation's or the
+// robot's SessionBackend (and by test doubles), used by net/; only app/ knows both sides.
 //
 // Threads. The session owns a control loop running on its own thread. Every method below
 // may be called from network threads, concurrently, and must be thread-safe:
-//  - "fast" methods (drive_limits, drive, latest, events_after, publish_event, status) never
-//    block on the loop: they touch a mailbox, a snapshot slot or a small locked log;
+//  - "fast" methods (drive_limits, drive, stop_motion, latest, events_after, publish_event,
+//    status) never block on the loop: they touch a mailbox, a snapshot slot or a small
+//    locked log;
 //  - the others may wait for the loop to apply a change (load a scene, switch controller);
 //    net/ calls them one at a time from a worker thread, never from an I/O thread.
 // The three helpers at the end (DriveMailbox, SnapshotSlot, EventLog) implement the fast
-// paths so that every session gets them right the same way.
+// paths (the runner and the test doubles use them).
 //
 // Deadman: enforced on the loop side, by DriveMailbox::take(), because the loop runs even
 // when a network thread stalls. net/ stamps each drive with its arrival time and the
@@ -103,10 +105,14 @@ constexpr std::string_view to_string(EventKind kind) {
   return "info";
 }
 
+// `code` says what happened, for programs (docs/api.md lists them: "deadman", "fault",
+// "control_taken", "control_released", "scene_loaded", "controller_changed", ...);
+// `message` says it for people and may change wording at any time.
 struct SessionEvent {
   std::uint64_t seq = 0;  // assigned by the EventLog, increases by one per event
   double t_s = 0.0;       // simulation time when it happened
   EventKind kind = EventKind::info;
+  std::string code;
   std::string source;  // "loop", "controller.update", "net", ...
   std::string message;
 };
@@ -226,6 +232,9 @@ struct SessionStatus {
 
 // ---------------------------------------------------------------------------------------
 
+class SimulationControl;
+
+// What every robot offers, simulated or real.
 class Session {
  public:
   virtual ~Session() = default;
@@ -234,26 +243,27 @@ class Session {
   virtual DriveLimits drive_limits() const = 0;
   // Latest value wins; the loop applies it at its next tick (see the deadman above).
   virtual Status drive(const DriveRequest& request) = 0;
+  // Stop now (v = w = 0; h and mode kept), as when control changes hands: the next
+  // operator starts from rest.
+  virtual void stop_motion() = 0;
   // The snapshot of the last completed tick; never null once the session has started.
   virtual std::shared_ptr<const Snapshot> latest() const = 0;
   // Events with seq > after_seq, at most max_count of them.
   virtual EventBatch events_after(std::uint64_t after_seq, std::size_t max_count) const = 0;
   // Add an event from outside the loop (net/ reports control hand-over this way).
-  virtual void publish_event(EventKind kind, std::string source, std::string message) = 0;
+  virtual void publish_event(EventKind kind, std::string code, std::string source,
+                             std::string message) = 0;
   virtual SessionStatus status() const = 0;
 
   // --- may block until the loop applies them ---------------------------------------------
+  // pause, resume and reset on every robot (on the real one pause is the emergency stop);
+  // step and a rate other than 1 only where time is simulated.
   virtual Expected<SessionStatus> sim(const SimAction& action) = 0;
 
   virtual ControllerList controllers() const = 0;
-  // Validates names and ranges against the schema itself (net/ checks too, for the field).
+  // Validates names and ranges against the schema (validate_params). Parameters alone
+  // change on the running controller when it can (its state kept), else on a new one.
   virtual Expected<ControllerList> change_controller(const ControllerChange& change) = 0;
-
-  virtual std::vector<std::string> scenes() const = 0;
-  virtual Status load_scene(const SceneSource& source) = 0;
-  // Returns the new obstacle's id (as listed in the scene JSON).
-  virtual Expected<std::string> spawn(const ObstacleSpec& spec) = 0;
-  virtual Status remove(std::string_view obstacle_id) = 0;
 
   // JSON documents produced by the implementation (core has no JSON library):
   // scene_json: {"name", "terrain": {...}, "obstacles": [{"id", "kind", ...}],
@@ -264,6 +274,20 @@ class Session {
   virtual std::string robot_json() const = 0;
 
   virtual Expected<RecordInfo> record(const RecordRequest& request) = 0;
+
+  // The simulation's extension (scenes, obstacles), or null on the real robot.
+  virtual SimulationControl* simulation() { return nullptr; }
+};
+
+// What only a simulated world offers. Thread rules as for Session's blocking methods.
+class SimulationControl {
+ public:
+  virtual ~SimulationControl() = default;
+  virtual std::vector<std::string> scenes() const = 0;
+  virtual Status load_scene(const SceneSource& source) = 0;
+  // Returns the new obstacle's id (as listed in the scene JSON).
+  virtual Expected<std::string> spawn(const ObstacleSpec& spec) = 0;
+  virtual Status remove(std::string_view obstacle_id) = 0;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -310,7 +334,8 @@ class EventLog {
   explicit EventLog(std::size_t capacity = 256);
 
   // Assigns and returns the event's seq.
-  std::uint64_t push(double t_s, EventKind kind, std::string source, std::string message);
+  std::uint64_t push(double t_s, EventKind kind, std::string code, std::string source,
+                     std::string message);
   EventBatch after(std::uint64_t after_seq, std::size_t max_count) const;
   std::uint64_t last_seq() const;
 
@@ -320,11 +345,5 @@ class EventLog {
   std::deque<SessionEvent> events_;
   std::uint64_t next_seq_ = 1;
 };
-
-// Session::publish_event as every session does it: the event is logged at the latest
-// snapshot's time, and a control hand-over first stops the robot (the new operator starts
-// from rest).
-void publish_session_event(DriveMailbox& mailbox, const SnapshotSlot& snapshot, EventLog& log,
-                           EventKind kind, std::string source, std::string message);
 
 }  // namespace wheg

@@ -42,17 +42,15 @@ class Dispatcher {
   void disconnected(std::uint64_t client_id, SteadyTime now);
 
   std::optional<std::uint64_t> control_holder() const;
-  bool token_required() const { return !token_.empty(); }
 
  private:
-  std::string hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op,
-                    SteadyTime now);
+  std::string hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op);
   std::string drive(const Parsed& parsed, const DriveOp& op, SteadyTime now);
   std::string get(const Parsed& parsed, const GetOp& op);
   std::string execute(std::uint64_t client_id, const Parsed& parsed, Subscriptions* subs,
                       SteadyTime now);
-  // Stop the robot and announce the change; called with mutex_ released.
-  void release_effects(std::uint64_t client_id, const std::string& label, SteadyTime now);
+  // Stop the robot and announce who took or released control; called with mutex_ released.
+  void hand_over(bool taken, const std::string& who);
   std::string label(std::uint64_t client_id) const;  // with mutex_ held
 
   Session& session_;
