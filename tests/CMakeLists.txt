@@ -7,3 +7,5 @@ foreach(folder core robot controllers engine scenarios hardware net app sessions
     add_subdirectory(${folder})
   endif()
 endforeach()
+add_test(NAME docs_fact_citations COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/docs/check_fact_citations.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_fact_citations PROPERTIES LABELS unit)
