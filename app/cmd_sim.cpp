@@ -8,6 +8,7 @@
 #include <ostream>
 
 #include <wheg/core/control_loop.hpp>
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/constant_drive.hpp>
 #include <wheg/engine/run_stats.hpp>
 #include <wheg/engine/scene.hpp>
@@ -23,8 +24,7 @@ constexpr double kPeriod_s = 0.02;  // the paper's 50 Hz command rate
 constexpr double kSettle_s = 0.5;   // motors hold still first; not in the statistics
 
 double yaw_deg(const std::array<double, 4>& q) {
-  return 180.0 / std::numbers::pi *
-         std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+  return 180.0 / std::numbers::pi * math::yaw_rad(q);
 }
 
 }  // namespace

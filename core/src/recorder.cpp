@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include <wheg/core/recorder.hpp>
+#include <wheg/core/rotation.hpp>
 
 namespace wheg {
 namespace {
@@ -18,10 +19,6 @@ void append(std::string& line, double x) {
   }
   const auto r = std::to_chars(buf, buf + sizeof(buf), x);
   line.append(buf, r.ptr);
-}
-
-double yaw_of(const std::array<double, 4>& q) {
-  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
 }
 
 }  // namespace
@@ -101,7 +98,7 @@ void Recorder::write(const RecordRow& row) {
   cell(s.t_s);
   for (double x : p) cell(x);
   for (double x : q) cell(x);
-  cell(yaw_of(q));
+  cell(math::yaw_rad(q));
   for (std::size_t i = 0; i < kHubCount; ++i) {
     cell(s.hubs[i].pos_rad);
     cell(s.hubs[i].vel_rad_s);

@@ -1,6 +1,7 @@
 #include "contacts.hpp"
 
-#include "math.hpp"
+#include <wheg/core/vec3.hpp>
+
 #include "ode_runtime.hpp"
 
 namespace wheg::engine::detail {

@@ -4,10 +4,9 @@
 #include <numbers>
 #include <sstream>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/metrics.hpp>
 #include <wheg/engine/run_stats.hpp>
-
-#include "math.hpp"
 
 namespace wheg::engine {
 namespace {
@@ -15,10 +14,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Below this forward distance y / x says nothing (turning in place, a robot that stalled).
 constexpr double kMinForward_m = 0.01;
-
-double yaw_of(const Quat& q) {
-  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
-}
 
 double height_of(const PoseSample& p, const StaticGeometry& ground, double above_com_m) {
   const auto& pos = p.pose.p_world_body_m;
@@ -62,7 +57,7 @@ TrialMetrics trial_metrics(const std::vector<PoseSample>& poses, const StaticGeo
 
   const BodyPose& first = poses.front().pose;
   const BodyPose& last = poses.back().pose;
-  const double yaw0 = yaw_of(first.q_world_body);
+  const double yaw0 = math::yaw_rad(first.q_world_body);
   const double dx = last.p_world_body_m[0] - first.p_world_body_m[0];
   const double dy = last.p_world_body_m[1] - first.p_world_body_m[1];
   m.final_x_m = std::cos(yaw0) * dx + std::sin(yaw0) * dy;
@@ -72,7 +67,7 @@ TrialMetrics trial_metrics(const std::vector<PoseSample>& poses, const StaticGeo
   double yaw_prev = yaw0;
   double turned = 0.0;
   for (const auto& p : poses) {
-    const double yaw = yaw_of(p.pose.q_world_body);
+    const double yaw = math::yaw_rad(p.pose.q_world_body);
     double d = yaw - yaw_prev;
     d -= 2.0 * std::numbers::pi * std::round(d / (2.0 * std::numbers::pi));
     turned += d;

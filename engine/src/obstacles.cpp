@@ -7,10 +7,9 @@
 #include <numbers>
 #include <random>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/obstacles.hpp>
 #include <wheg/engine/terrain.hpp>
-
-#include "math.hpp"
 
 namespace wheg::engine {
 namespace {

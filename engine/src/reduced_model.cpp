@@ -11,9 +11,9 @@
 #include <cmath>
 #include <numbers>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/robot/four_bar.hpp>
 
-#include "math.hpp"
 #include "robot_model.hpp"
 
 namespace wheg::engine::detail {

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "math.hpp"
+#include <wheg/core/rotation.hpp>
 
 namespace wheg::engine::detail {
 namespace {

@@ -1,8 +1,7 @@
 #include <cmath>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/run_stats.hpp>
-
-#include "math.hpp"
 
 namespace wheg::engine {
 

@@ -2,7 +2,7 @@
 
 #include <numbers>
 
-#include "math.hpp"
+#include <wheg/core/rotation.hpp>
 
 namespace wheg::engine::detail {
 namespace {

@@ -6,9 +6,8 @@
 #include <optional>
 #include <sstream>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/svg_report.hpp>
-
-#include "math.hpp"
 
 namespace wheg::engine {
 namespace {

@@ -3,13 +3,13 @@
 #include <mutex>
 #include <sstream>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/obstacles.hpp>
 #include <wheg/engine/world.hpp>
 #include <wheg/robot/four_bar.hpp>
 #include <wheg/robot/height_extension.hpp>
 
 #include "contacts.hpp"
-#include "math.hpp"
 #include "ode_runtime.hpp"
 #include "robot_model.hpp"
 #include "static_world.hpp"

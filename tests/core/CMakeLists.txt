@@ -1,3 +1,3 @@
 wheg_test(core_tests SOURCES control_loop_test.cpp expected_test.cpp loop_tasks_test.cpp
-  session_recording_test.cpp tick_timing_test.cpp
+  rotation_test.cpp session_recording_test.cpp tick_timing_test.cpp
   DEPS wheg::core)

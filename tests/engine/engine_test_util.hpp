@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <wheg/core/control_loop.hpp>
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/constant_drive.hpp>
 #include <wheg/engine/run_stats.hpp>
 #include <wheg/engine/scene.hpp>
@@ -46,8 +47,7 @@ struct DriveResult {
 
 // Yaw of a pose [rad].
 inline double yaw_of(const BodyPose& p) {
-  const auto& q = p.q_world_body;
-  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+  return math::yaw_rad(p.q_world_body);
 }
 
 struct DriveSpec {

@@ -4,9 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <wheg/core/vec3.hpp>
 #include <wheg/engine/obstacles.hpp>
-
-#include "../../engine/src/math.hpp"
 
 namespace wheg::engine {
 namespace {
