@@ -74,9 +74,8 @@ Status ArticulatedModel::build(const ModelSetup& setup) {
   physics_ = setup.physics;
   bushing_ = physics_.axle == AxleModel::bushing;
   build_chassis(setup);
-  const Vec3 axis = math::rotate(setup.q_world_chassis, {0.0, 1.0, 0.0});
-  const dQuaternion q0{setup.q_world_chassis[0], setup.q_world_chassis[1], setup.q_world_chassis[2],
-                       setup.q_world_chassis[3]};
+  std::array<std::vector<std::vector<PartShape>>, kWheelCount> arc_shapes;
+  const Vec3 axis = start_axle_world(setup);
   for (std::size_t w = 0; w < kWheelCount; ++w) {
     const WheelModule& module = setup.robot->wheels[w];
     const FourBar& fb = module.four_bar;
@@ -98,19 +97,13 @@ Status ArticulatedModel::build(const ModelSetup& setup) {
 
     wh.outer = dBodyCreate(setup.world);
     set_mass(wh.outer, hub_mass(module.outer_hub_mass_kg, fb.DA_m, d_outer));
-    dBodySetPosition(wh.outer, d[0], d[1], d[2]);
-    dBodySetQuaternion(wh.outer, q0);
+    place_at_start(wh.outer, setup, d);
     register_body(wh.outer, prefix + ".outer_hub");
-    parts_.push_back(
-        hub_part(static_cast<int>(w), PartKind::outer_hub, fb.DA_m, module.outer_hub_mass_kg));
 
     wh.inner = dBodyCreate(setup.world);
     set_mass(wh.inner, hub_mass(module.inner_hub_mass_kg, fb.DC_m, d_inner));
-    dBodySetPosition(wh.inner, d[0], d[1], d[2]);
-    dBodySetQuaternion(wh.inner, q0);
+    place_at_start(wh.inner, setup, d);
     register_body(wh.inner, prefix + ".inner_hub");
-    parts_.push_back(
-        hub_part(static_cast<int>(w), PartKind::inner_hub, fb.DC_m, module.inner_hub_mass_kg));
 
     wh.d_body = module.p_body_wheel_m;
     if (!bushing_) {
@@ -154,43 +147,42 @@ Status ArticulatedModel::build(const ModelSetup& setup) {
       const Vec3 com = world_point(setup, chain.com_c);
       dBodyID arc = dBodyCreate(setup.world);
       double total_len = 0.0;
-      for (double len : chain.length_m) total_len += len;
+      for (const PartShape& capsule : chain.capsules_c) total_len += capsule.length_m;
       dMass m;
       dMassSetZero(&m);
-      for (std::size_t s = 0; s < chain.centre_c.size(); ++s) {
+      for (const PartShape& capsule : chain.capsules_c) {
         dMass ms;
-        dMassSetCapsuleTotal(&ms, tmpl.mass_kg * chain.length_m[s] / total_len, 3, tmpl.radius_m,
-                             chain.length_m[s]);
+        dMassSetCapsuleTotal(&ms, tmpl.mass_kg * capsule.length_m / total_len, 3, tmpl.radius_m,
+                             capsule.length_m);
         dMatrix3 r;
-        const dQuaternion qs{chain.q_c[s][0], chain.q_c[s][1], chain.q_c[s][2], chain.q_c[s][3]};
+        const dQuaternion qs{capsule.q[0], capsule.q[1], capsule.q[2], capsule.q[3]};
         dRfromQ(r, qs);
         dMassRotate(&ms, r);
-        const Vec3 off = math::sub(chain.centre_c[s], chain.com_c);
+        const Vec3 off = math::sub(capsule.p_m, chain.com_c);
         dMassTranslate(&ms, off[0], off[1], off[2]);
         dMassAdd(&m, &ms);
       }
       set_mass(arc, m);
-      dBodySetPosition(arc, com[0], com[1], com[2]);
-      dBodySetQuaternion(arc, q0);
+      place_at_start(arc, setup, com);
       GeomTag tag;
       tag.kind = GeomTag::Kind::arc;
       tag.wheel = static_cast<int>(w);
       tag.arc = k;
       tag.arc_index = static_cast<int>(arc_contact_count_);
       GeomTag* shared = new_tag(tag);
-      for (std::size_t s = 0; s < chain.centre_c.size(); ++s) {
-        dGeomID g = dCreateCapsule(setup.space, tmpl.radius_m, chain.length_m[s]);
+      for (const PartShape& capsule : chain.capsules_c) {
+        dGeomID g = dCreateCapsule(setup.space, tmpl.radius_m, capsule.length_m);
         dGeomSetBody(g, arc);
-        const Vec3 c = world_point(setup, chain.centre_c[s]);
+        const Vec3 c = world_point(setup, capsule.p_m);
         dGeomSetOffsetWorldPosition(g, c[0], c[1], c[2]);
-        const Quat qw = math::quat_mul(setup.q_world_chassis, chain.q_c[s]);
+        const Quat qw = math::quat_mul(setup.q_world_chassis, capsule.q);
         const dQuaternion qg{qw[0], qw[1], qw[2], qw[3]};
         dGeomSetOffsetWorldQuaternion(g, qg);
         dGeomSetData(g, shared);
       }
       ++arc_contact_count_;
       register_body(arc, prefix + ".arc" + std::to_string(k));
-      parts_.push_back(arc_part(static_cast<int>(w), k, tmpl, chain));
+      arc_shapes[w].push_back(arc_part_shapes(chain, tmpl.radius_m));
 
       const Vec3 a = world_point(setup, chassis_from_plane(module.p_body_wheel_m, j.A));
       dJointID hinge = dJointCreateHinge(setup.world, nullptr);
@@ -211,6 +203,7 @@ Status ArticulatedModel::build(const ModelSetup& setup) {
       wh.links.push_back(link);
     }
   }
+  set_parts(*setup.robot, arc_shapes);
   after_step({});
   return Status::success();
 }

@@ -87,9 +87,8 @@ Status ReducedModel::build(const ModelSetup& setup) {
   arcs_ = setup.arcs;
   h_ = setup.step_s;
   build_chassis(setup);
-  const Vec3 axis = math::rotate(setup.q_world_chassis, {0.0, 1.0, 0.0});
-  const dQuaternion q0{setup.q_world_chassis[0], setup.q_world_chassis[1], setup.q_world_chassis[2],
-                       setup.q_world_chassis[3]};
+  std::array<std::vector<std::vector<PartShape>>, kWheelCount> arc_shapes;
+  const Vec3 axis = start_axle_world(setup);
   for (std::size_t w = 0; w < kWheelCount; ++w) {
     const WheelModule& module = setup.robot->wheels[w];
     const FourBar& fb = module.four_bar;
@@ -140,35 +139,28 @@ Status ReducedModel::build(const ModelSetup& setup) {
       tag.arc = k;
       tag.arc_index = static_cast<int>(arc_contact_count_);
       GeomTag* shared = new_tag(tag);
-      for (std::size_t s = 0; s < chain.centre_c.size(); ++s) {
-        dGeomID g = dCreateCapsule(setup.space, tmpl.radius_m, chain.length_m[s]);
+      for (const PartShape& capsule : chain.capsules_c) {
+        dGeomID g = dCreateCapsule(setup.space, tmpl.radius_m, capsule.length_m);
         dGeomSetBody(g, wh.outer);
         dGeomSetData(g, shared);
         wh.geoms.push_back(g);
       }
       ++arc_contact_count_;
-      parts_.push_back(
-          arc_part(static_cast<int>(w), k, tmpl, place_arc(module.p_body_wheel_m, tmpl, j)));
+      arc_shapes[w].push_back(
+          arc_part_shapes(place_arc(module.p_body_wheel_m, tmpl, j), tmpl.radius_m));
     }
     m.I[1 * 4 + 1] += dt.rolling_kg_m2;
     dMassTranslate(&m, -m.c[0], -m.c[1], -m.c[2]);
     dBodySetMass(wh.outer, &m);
-    dBodySetPosition(wh.outer, d[0], d[1], d[2]);
-    dBodySetQuaternion(wh.outer, q0);
+    place_at_start(wh.outer, setup, d);
     register_body(wh.outer, prefix + ".outer_hub");
-    // Parts in the articulated order: chassis, then per wheel outer, inner, arcs.
-    const auto at = parts_.end() - module.n_arcs;
-    const auto at_index = at - parts_.begin();
-    parts_.insert(parts_.begin() + at_index, hub_part(static_cast<int>(w), PartKind::inner_hub,
-                                                      fb.DC_m, module.inner_hub_mass_kg));
-    parts_.insert(parts_.begin() + at_index, hub_part(static_cast<int>(w), PartKind::outer_hub,
-                                                      fb.DA_m, module.outer_hub_mass_kg));
 
     wh.hinge = dJointCreateHinge(setup.world, nullptr);
     dJointAttach(wh.hinge, wh.outer, chassis_);
     dJointSetHingeAnchor(wh.hinge, d[0], d[1], d[2]);
     dJointSetHingeAxis(wh.hinge, axis[0], axis[1], axis[2]);
   }
+  set_parts(*setup.robot, arc_shapes);
   before_collide();
   after_step({});
   for (auto& wh : wheels_) {

@@ -73,33 +73,38 @@ Vec3 RobotModel::world_point(const ModelSetup& setup, const Vec3& p_chassis_m) c
   return math::add(setup.p_world_chassis_m, math::rotate(setup.q_world_chassis, p_chassis_m));
 }
 
+Vec3 RobotModel::start_axle_world(const ModelSetup& setup) {
+  return math::rotate(setup.q_world_chassis, {0.0, 1.0, 0.0});
+}
+
+void RobotModel::place_at_start(dBodyID body, const ModelSetup& setup, const Vec3& p_world_m) {
+  dBodySetPosition(body, p_world_m[0], p_world_m[1], p_world_m[2]);
+  const dQuaternion q{setup.q_world_chassis[0], setup.q_world_chassis[1], setup.q_world_chassis[2],
+                      setup.q_world_chassis[3]};
+  dBodySetQuaternion(body, q);
+}
+
 void RobotModel::build_chassis(const ModelSetup& setup) {
   const Chassis& c = setup.robot->chassis;
   chassis_ = dBodyCreate(setup.world);
   dMass m;
   dMassSetBoxTotal(&m, c.mass_kg, c.size_m[0], c.size_m[1], c.size_m[2]);
   dBodySetMass(chassis_, &m);
-  dBodySetPosition(chassis_, setup.p_world_chassis_m[0], setup.p_world_chassis_m[1],
-                   setup.p_world_chassis_m[2]);
-  const dQuaternion q{setup.q_world_chassis[0], setup.q_world_chassis[1], setup.q_world_chassis[2],
-                      setup.q_world_chassis[3]};
-  dBodySetQuaternion(chassis_, q);
+  place_at_start(chassis_, setup, setup.p_world_chassis_m);
   dGeomID box = dCreateBox(setup.space, c.size_m[0], c.size_m[1], c.size_m[2]);
   dGeomSetBody(box, chassis_);
   GeomTag tag;
   tag.kind = GeomTag::Kind::chassis;
   dGeomSetData(box, new_tag(tag));
   register_body(chassis_, "chassis");
+}
 
-  PartInfo part;
-  part.name = "chassis";
-  part.kind = PartKind::chassis;
-  part.mass_kg = c.mass_kg;
-  Shape s;
-  s.kind = ShapeKind::box;
-  s.size_m = c.size_m;
-  part.shapes.push_back(s);
-  parts_.push_back(std::move(part));
+void RobotModel::set_parts(
+    const RobotDescription& robot,
+    const std::array<std::vector<std::vector<PartShape>>, kWheelCount>& arc_shapes) {
+  parts_ = robot_parts(robot, [&arc_shapes](std::size_t wheel, int arc) {
+    return arc_shapes[wheel][static_cast<std::size_t>(arc)];
+  });
 }
 
 double AngleUnwrap::update(double raw_rad) {
@@ -116,51 +121,18 @@ CapsuleChain place_arc(const std::array<double, 3>& d_body_m, const ArcTemplate&
                        const kin::ArcJoints& joints) {
   const Frame2 f = arc_frame(joints);
   CapsuleChain chain;
-  for (std::size_t i = 1; i < arc.curve.size(); ++i) {
-    const Vec3 a = chassis_from_plane(d_body_m, f.apply(arc.curve[i - 1]));
-    const Vec3 b = chassis_from_plane(d_body_m, f.apply(arc.curve[i]));
-    const Vec3 d = math::sub(b, a);
-    chain.centre_c.push_back(math::scale(0.5, math::add(a, b)));
-    chain.q_c.push_back(math::quat_z_to(d));
-    chain.length_m.push_back(math::norm(d));
+  for (const kin::Vec2& p : arc.curve) {
+    chain.points_c.push_back(chassis_from_plane(d_body_m, f.apply(p)));
   }
+  // About the chassis origin: subtracting a zero origin leaves every midpoint's bits as
+  // they are, which the physics (geom offsets, masses) relies on.
+  chain.capsules_c = capsule_chain(chain.points_c, {0.0, 0.0, 0.0}, arc.radius_m);
   chain.com_c = chassis_from_plane(d_body_m, f.apply(arc.com_local));
   return chain;
 }
 
-PartInfo arc_part(int wheel, int arc, const ArcTemplate& t, const CapsuleChain& chain) {
-  PartInfo part;
-  part.name = "wheel" + std::to_string(wheel) + ".arc" + std::to_string(arc);
-  part.kind = PartKind::arc;
-  part.wheel = wheel;
-  part.arc = arc;
-  part.mass_kg = t.mass_kg;
-  for (std::size_t i = 0; i < chain.centre_c.size(); ++i) {
-    Shape s;
-    s.kind = ShapeKind::capsule;
-    s.radius_m = t.radius_m;
-    s.length_m = chain.length_m[i];
-    s.pose.p_m = math::sub(chain.centre_c[i], chain.com_c);
-    s.pose.q = chain.q_c[i];
-    part.shapes.push_back(s);
-  }
-  return part;
-}
-
-PartInfo hub_part(int wheel, PartKind kind, double radius_m, double mass_kg) {
-  PartInfo part;
-  part.name =
-      "wheel" + std::to_string(wheel) + (kind == PartKind::outer_hub ? ".outer_hub" : ".inner_hub");
-  part.kind = kind;
-  part.wheel = wheel;
-  part.mass_kg = mass_kg;
-  Shape s;  // visual only: hubs do not collide
-  s.kind = ShapeKind::cylinder;
-  s.radius_m = radius_m;
-  s.length_m = 0.01;
-  s.pose.q = math::quat_axis_angle({1.0, 0.0, 0.0}, -0.5 * std::numbers::pi);  // axis along y
-  part.shapes.push_back(s);
-  return part;
+std::vector<PartShape> arc_part_shapes(const CapsuleChain& chain, double radius_m) {
+  return capsule_chain(chain.points_c, chain.com_c, radius_m);
 }
 
 kin::ArcJoints rotate_joints(const kin::ArcJoints& j, double angle_rad) {

@@ -14,6 +14,7 @@
 #include <wheg/engine/drivetrain.hpp>
 #include <wheg/engine/scene.hpp>
 #include <wheg/engine/world.hpp>
+#include <wheg/robot/part_shapes.hpp>
 #include <wheg/robot/robot_description.hpp>
 
 #include "wheel_geometry.hpp"
@@ -69,23 +70,30 @@ class RobotModel {
 
   dBodyID chassis() const { return chassis_; }
   const std::array<HubState, kHubCount>& hubs() const { return hubs_; }
-  const std::vector<PartInfo>& parts() const { return parts_; }
+  const std::vector<RobotPart>& parts() const { return parts_; }
   int arc_count() const { return static_cast<int>(arc_contact_count_); }
 
   // Empty when every body is finite and sane, else what is wrong and with which body.
   std::string check_bodies() const;
 
  protected:
-  // Chassis body and box, registered as part 0.
+  // Chassis body and box.
   void build_chassis(const ModelSetup& setup);
+  // The parts list, with each arc's capsules (wheel-major) in its part frame.
+  void set_parts(const RobotDescription& robot,
+                 const std::array<std::vector<std::vector<PartShape>>, kWheelCount>& arc_shapes);
   GeomTag* new_tag(GeomTag tag);
   void register_body(dBodyID body, std::string name) { bodies_.push_back({body, std::move(name)}); }
   // The chassis-frame wheel centre -> world.
   Vec3 world_point(const ModelSetup& setup, const Vec3& p_chassis_m) const;
+  // The wheel axles' direction (the chassis' +y) in the world at the start.
+  static Vec3 start_axle_world(const ModelSetup& setup);
+  // A body at `p_world_m`, turned as the chassis at the start.
+  static void place_at_start(dBodyID body, const ModelSetup& setup, const Vec3& p_world_m);
 
   dBodyID chassis_ = nullptr;
   std::array<HubState, kHubCount> hubs_{};
-  std::vector<PartInfo> parts_;
+  std::vector<RobotPart> parts_;
   std::size_t arc_contact_count_ = 0;
 
  private:
@@ -122,18 +130,16 @@ namespace wheg::engine::detail {
 
 // Capsule chain of an arc placed by `joints`, in the chassis frame of wheel w.
 struct CapsuleChain {
-  std::vector<Vec3> centre_c;  // segment midpoints
-  std::vector<Quat> q_c;       // +z along each segment
-  std::vector<double> length_m;
+  std::vector<Vec3> points_c;         // the chain's joints, A .. P
+  std::vector<PartShape> capsules_c;  // one a segment, in the chassis frame
   Vec3 com_c{0.0, 0.0, 0.0};
 };
 CapsuleChain place_arc(const std::array<double, 3>& d_body_m, const ArcTemplate& arc,
                        const kin::ArcJoints& joints);
 
-// Part descriptions shared by both fidelities: an arc's capsules in its part frame (at the
-// centre of mass, axes along the chassis' when placed by `joints`), a hub as a disc.
-PartInfo arc_part(int wheel, int arc, const ArcTemplate& t, const CapsuleChain& chain);
-PartInfo hub_part(int wheel, PartKind kind, double radius_m, double mass_kg);
+// An arc's capsules in its part frame: at the centre of mass, axes along the chassis' when
+// placed as `chain` (both fidelities draw arcs so).
+std::vector<PartShape> arc_part_shapes(const CapsuleChain& chain, double radius_m);
 
 // Rotates the joints of arc 0 about D by `angle_rad` (arc k is arc 0 turned by 2 pi k / n).
 kin::ArcJoints rotate_joints(const kin::ArcJoints& j, double angle_rad);

@@ -1,14 +1,16 @@
-// The scene as a viewer needs it (Session::scene_json): plain JSON of the static geometry
-// and of the robot's parts.
+// The scene as a viewer needs it (Session::scene_json): plain JSON of the static geometry;
+// the document's frame and the robot's parts are written by robot/scene_document_json.
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include <wheg/engine/scene_document.hpp>
+#include <wheg/robot/scene_document_json.hpp>
 
 namespace wheg::engine {
 namespace {
 
+// An obstacle's shape (robot parts have their own writer, part_shape_json).
 nlohmann::json shape_json(const Shape& s) {
   nlohmann::json j{{"shape", to_string(s.kind)}, {"p", s.pose.p_m}, {"q", s.pose.q}};
   switch (s.kind) {
@@ -67,23 +69,13 @@ std::string scene_document(const World& world, std::uint64_t revision, std::size
     j["id"] = shape.label.substr(0, shape.label.find(' '));
     obstacles.push_back(std::move(j));
   }
-  nlohmann::json parts = nlohmann::json::array();
-  for (const auto& part : world.parts()) {
-    nlohmann::json shapes = nlohmann::json::array();
-    for (const auto& shape : part.shapes) shapes.push_back(shape_json(shape));
-    parts.push_back({{"name", part.name},
-                     {"kind", to_string(part.kind)},
-                     {"wheel", part.wheel},
-                     {"arc", part.arc},
-                     {"shapes", shapes}});
-  }
-  return nlohmann::json{{"name", world.scene().name},
-                        {"revision", revision},
-                        {"fidelity", to_string(world.fidelity())},
-                        {"terrain", terrain},
-                        {"obstacles", obstacles},
-                        {"parts", parts}}
-      .dump();
+  SceneDocument scene;
+  scene.name = world.scene().name;
+  scene.revision = revision;
+  scene.fidelity = to_string(world.fidelity());
+  scene.terrain = std::move(terrain);
+  scene.obstacles = std::move(obstacles);
+  return scene_document_json(scene, world.parts());
 }
 
 }  // namespace wheg::engine

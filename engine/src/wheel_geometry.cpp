@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
+
+#include <wheg/robot/arc_curve.hpp>
 
 namespace wheg::engine::detail {
 namespace {
@@ -13,11 +14,6 @@ kin::Vec2 sub(kin::Vec2 a, kin::Vec2 b) {
 // sqrt rather than std::hypot: hypot's overflow care costs 5x and these are millimetres.
 double norm(kin::Vec2 a) {
   return std::sqrt(a.x * a.x + a.y * a.y);
-}
-// Local coordinates of a wheel-plane point in a frame.
-kin::Vec2 to_local(const Frame2& f, kin::Vec2 p) {
-  const kin::Vec2 d = sub(p, f.origin);
-  return {d.x * f.ex.x + d.y * f.ex.y, d.x * f.ey.x + d.y * f.ey.y};
 }
 
 }  // namespace
@@ -39,22 +35,13 @@ Frame2 arc_frame(const kin::ArcJoints& joints) {
 Expected<ArcTemplate> make_arc_template(const FourBar& fb, double arc_mass_kg, int segments) {
   auto joints = kin::arc_fk(fb, kin::HubAngles{0.0, kin::rolling_offset_rad(fb)});
   if (!joints) return joints.error();
-  const Frame2 frame = arc_frame(*joints);
+  auto curve = kin::arc_curve(fb, segments);
+  if (!curve) return curve.error();
   ArcTemplate t;
   t.radius_m = fb.tip_radius_m;
   t.mass_kg = arc_mass_kg;
-  t.b_local = to_local(frame, joints->B);
-  // The rim between A and P: P lies clockwise of A (the arc trails the rotation).
-  const double a0 = std::atan2(joints->A.y, joints->A.x);
-  double a1 = std::atan2(joints->P.y, joints->P.x);
-  while (a1 > a0) a1 -= 2.0 * std::numbers::pi;
-  const double r = std::hypot(joints->A.x, joints->A.y);
-  for (int i = 0; i <= segments; ++i) {
-    const double a = a0 + (a1 - a0) * i / segments;
-    kin::Vec2 p{r * std::cos(a), r * std::sin(a)};
-    if (i == segments) p = joints->P;  // exactly the tip, whatever the rim radius
-    t.curve.push_back(to_local(frame, p));
-  }
+  t.b_local = kin::arc_local(*joints, joints->B);
+  t.curve = std::move(curve).value();
   // Mass along the chain in proportion to segment length.
   double total = 0.0;
   kin::Vec2 moment{0.0, 0.0};

@@ -14,11 +14,10 @@
 
 namespace wheg::engine::detail {
 
-// An arc as a rigid body in its own 2-D frame: origin A, x along A->P, y 90 deg CCW of x.
-// Its curve is the rim (radius DA about D) between A and P in the collapsed pose, so that a
-// collapsed wheel is round.
+// An arc as a rigid body in its own 2-D frame (robot/arc_curve.hpp): origin A, x along
+// A->P, y 90 deg CCW of x.
 struct ArcTemplate {
-  std::vector<kin::Vec2> curve;  // A .. P, the capsule chain's joints
+  std::vector<kin::Vec2> curve;  // A .. P, the capsule chain's joints (kin::arc_curve)
   kin::Vec2 b_local{};           // the link pivot B
   kin::Vec2 com_local{};
   double radius_m = 0.0;  // capsule radius (the tip radius)

@@ -6,6 +6,7 @@
 #include <wheg/core/rotation.hpp>
 #include <wheg/engine/obstacles.hpp>
 #include <wheg/engine/world.hpp>
+#include <wheg/robot/arc_curve.hpp>
 #include <wheg/robot/four_bar.hpp>
 #include <wheg/robot/height_extension.hpp>
 
@@ -18,7 +19,6 @@
 namespace wheg::engine {
 namespace {
 
-constexpr int kArcSegments = 3;        // capsules an arc: within 0.9 mm of the true rim
 constexpr double kStartGap_m = 0.002;  // the lowest tip starts this far above the ground
 constexpr double kMaxCorrectingVel_m_s = 1.0;
 constexpr double kEdgeMargin_m = 0.3;  // chassis centre to terrain edge: the wheels reach 0.3 m
@@ -87,20 +87,6 @@ Status check_bushing(const RobotDescription& robot, const PhysicsParams& p) {
 }
 
 }  // namespace
-
-std::string_view to_string(PartKind kind) {
-  switch (kind) {
-    case PartKind::chassis:
-      return "chassis";
-    case PartKind::outer_hub:
-      return "outer_hub";
-    case PartKind::inner_hub:
-      return "inner_hub";
-    case PartKind::arc:
-      return "arc";
-  }
-  return "unknown";
-}
 
 class World::Impl {
  public:
@@ -180,7 +166,7 @@ Status World::Impl::build() {
       e0 = x->offset_below_rad;
     }
     setup.hubs[w] = kin::HubAngles{start.outer_hub_rad[w], start.outer_hub_rad[w] + e0};
-    auto tmpl = detail::make_arc_template(fb, module.arc_mass_kg, kArcSegments);
+    auto tmpl = detail::make_arc_template(fb, module.arc_mass_kg, kin::kArcSegments);
     if (!tmpl) return Error{tmpl.error().message, "robot.wheels[" + std::to_string(w) + "]"};
     setup.arcs[w] = *tmpl;
     auto lowest = detail::wheel_lowest_m(fb, module.n_arcs, *tmpl, setup.hubs[w]);
@@ -242,7 +228,7 @@ Status World::Impl::step() {
   for (std::size_t i = 0; i < kHubCount; ++i) {
     if (!std::isfinite(motor_nm[i])) {
       broken = Error{"non-finite motor torque on hub " + std::to_string(i) + " (" +
-                         model->parts()[1 + (i / 2) * (2 + robot.wheels[0].n_arcs) + i % 2].name +
+                         model->parts()[outer_hub_part_index(robot, i / 2) + i % 2].name +
                          ") at t = " + format_time(t_s) + " s",
                      "physics"};
       return *broken;
@@ -399,7 +385,7 @@ double World::loop_error_m() const {
 double World::axle_error_m() const {
   return impl_->model->axle_error_m();
 }
-const std::vector<PartInfo>& World::parts() const {
+const std::vector<RobotPart>& World::parts() const {
   return impl_->model->parts();
 }
 void World::part_poses(std::vector<Pose>& out) const {

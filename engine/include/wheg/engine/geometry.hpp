@@ -24,8 +24,8 @@ struct Pose {
 enum class ShapeKind { plane, box, sphere, capsule, cylinder, mesh };
 std::string_view to_string(ShapeKind kind);
 
-// One collision shape. `pose` is in the owner's frame (the world for static geometry, the
-// part frame for robot parts). Capsules and cylinders have their axis along local z and
+// One collision shape of the static geometry, `pose` in the world frame (the robot's parts
+// are robot/part_shapes.hpp's). Capsules and cylinders have their axis along local z and
 // `length_m` is the straight part (a capsule adds a half-sphere of `radius_m` at each end).
 // A plane is the local z = 0 plane with normal +z.
 struct Shape {

@@ -18,6 +18,7 @@
 #include <wheg/engine/geometry.hpp>
 #include <wheg/engine/scene.hpp>
 #include <wheg/engine/sensors.hpp>
+#include <wheg/robot/part_shapes.hpp>
 #include <wheg/robot/robot_description.hpp>
 
 namespace wheg::engine {
@@ -27,19 +28,6 @@ struct WorldOptions {
   std::uint64_t seed = 0;           // ODE's random seed (dRandSetSeed) for this run
   std::optional<RobotStart> start;  // overrides the scene's start
   bool profile = false;             // time collision and solver separately (steady clock)
-};
-
-enum class PartKind { chassis, outer_hub, inner_hub, arc };
-std::string_view to_string(PartKind kind);
-
-// A moving part of the robot and its shapes in the part frame.
-struct PartInfo {
-  std::string name;  // "chassis", "wheel2.outer_hub", "wheel2.inner_hub", "wheel2.arc4"
-  PartKind kind = PartKind::chassis;
-  int wheel = -1;
-  int arc = -1;
-  double mass_kg = 0.0;
-  std::vector<Shape> shapes;
 };
 
 // Wall time spent inside ODE (only with WorldOptions::profile).
@@ -94,8 +82,10 @@ class World {
   // error, or the deflection of the bushing (PhysicsParams::axle).
   double axle_error_m() const;
 
-  // For a viewer: the moving parts (fixed order) and their poses now, in the same order.
-  const std::vector<PartInfo>& parts() const;
+  // For a viewer: the moving parts (robot_parts' order) and their poses now, in the same
+  // order. An arc's part frame is its body's: the centre of mass, axes along the chassis'
+  // at the start.
+  const std::vector<RobotPart>& parts() const;
   void part_poses(std::vector<Pose>& out) const;
   const StaticGeometry& static_geometry() const;
   // Height of the highest static surface (ground or obstacle) under (x, y), as ODE's own

@@ -1,38 +1,22 @@
-#pragma once
 // The robot's parts as a viewer draws them when no physics world exists (the real robot):
-// the chassis box, the two hubs and the n arcs of each wheel, with shapes in part frames and
-// poses from the measured hub angles through the four-bar (robot/four_bar.hpp). The chassis
-// pose is not measured on hardware: it stays at the nominal standing pose (origin, level,
-// wheel centres at the commanded height). The shapes, names and order match the engine's
-// scene document (Session::scene_json), so the page draws both the same way.
+// robot/part_shapes.hpp's list, with poses from the measured hub angles through the
+// four-bar (robot/four_bar.hpp). An arc's part frame is the arc frame (robot/arc_curve.hpp:
+// origin A, x along A->P), so every arc has the same shapes. The chassis pose is not
+// measured on hardware: it stays at the nominal standing pose (origin, level, wheel centres
+// at the commanded height).
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include <wheg/core/expected.hpp>
 #include <wheg/core/robot_state.hpp>
 #include <wheg/core/session.hpp>
+#include <wheg/robot/part_shapes.hpp>
 #include <wheg/robot/robot_description.hpp>
 
 namespace wheg::hardware {
-
-struct PartShape {
-  std::string shape;  // "box", "cylinder", "capsule"; cylinders and capsules along local z
-  std::array<double, 3> p_m{0.0, 0.0, 0.0};
-  std::array<double, 4> q{1.0, 0.0, 0.0, 0.0};
-  std::array<double, 3> size_m{0.0, 0.0, 0.0};  // box
-  double radius_m = 0.0;                        // cylinder, capsule
-  double length_m = 0.0;                        // cylinder, capsule
-};
-
-struct RobotPart {
-  std::string name;  // "chassis", "wheel2.outer_hub", "wheel2.inner_hub", "wheel2.arc4"
-  std::string kind;  // "chassis", "outer_hub", "inner_hub", "arc"
-  int wheel = -1;
-  int arc = -1;
-  std::vector<PartShape> shapes;
-};
 
 class RobotParts {
  public:
