@@ -2,12 +2,11 @@
 // JSON path and the allowed range.
 
 #include <algorithm>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <sstream>
 
 #include <wheg/engine/scene.hpp>
+#include <wheg/robot/json_document.hpp>
 #include <wheg/robot/json_reader.hpp>
 
 namespace wheg::engine {
@@ -185,13 +184,9 @@ std::string_view to_string(ObstacleKind kind) {
 }
 
 Expected<Scene> parse_scene(std::string_view json_text, const std::filesystem::path& base_dir) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::parse_error& e) {
-    return Error{std::string("not valid JSON: ") + e.what(), "(document)"};
-  }
-  JsonReader root(doc, "");
+  auto doc = parse_json_document(json_text);
+  if (!doc) return doc.error();
+  JsonReader root(*doc, "");
   Scene scene;
   scene.name = root.string("name");
   scene.summary = root.string_or("summary", "");
@@ -226,11 +221,9 @@ Expected<Scene> parse_scene(std::string_view json_text, const std::filesystem::p
 }
 
 Expected<Scene> load_scene(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error{"cannot open scene file", file.string()};
-  std::ostringstream text;
-  text << in.rdbuf();
-  auto scene = parse_scene(text.str(), file.parent_path());
+  auto text = read_text_file(file, "scene file");
+  if (!text) return text.error();
+  auto scene = parse_scene(*text, file.parent_path());
   if (!scene) {
     return Error{scene.error().message, file.filename().string() + ": " + scene.error().field};
   }

@@ -1,10 +1,9 @@
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <sstream>
 
 #include <wheg/robot/four_bar.hpp>
+#include <wheg/robot/json_document.hpp>
 #include <wheg/robot/json_reader.hpp>
 #include <wheg/robot/robot_description.hpp>
 
@@ -93,14 +92,9 @@ double RobotDescription::total_mass_kg() const {
 }
 
 Expected<RobotDescription> parse_robot_description(std::string_view json_text) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::parse_error& e) {
-    return Error{std::string("not valid JSON: ") + e.what(), "(document)"};
-  }
-
-  JsonReader root(doc, "");
+  auto doc = parse_json_document(json_text);
+  if (!doc) return doc.error();
+  JsonReader root(*doc, "");
   RobotDescription d;
   d.name = root.string("name");
   d.summary = root.string_or("summary", "");
@@ -159,11 +153,9 @@ Expected<RobotDescription> parse_robot_description(std::string_view json_text) {
 }
 
 Expected<RobotDescription> load_robot_description(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error{"cannot open robot description", file.string()};
-  std::ostringstream text;
-  text << in.rdbuf();
-  auto parsed = parse_robot_description(text.str());
+  auto text = read_text_file(file, "robot description");
+  if (!text) return text.error();
+  auto parsed = parse_robot_description(*text);
   if (!parsed) {
     return Error{parsed.error().message, file.string() + ": " + parsed.error().field};
   }
