@@ -197,12 +197,6 @@ Status World::Impl::build() {
   dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading),
                                        threading);
   dWorldSetStepIslandsProcessingMaxThreadCount(world, 1);
-  {
-    // A process-wide value in ODE; dWorldStep never draws from it, but keep runs tidy.
-    static std::mutex seed_mutex;
-    const std::lock_guard lock(seed_mutex);
-    dRandSetSeed(static_cast<unsigned long>(options.seed));
-  }
   robot_space = dSimpleSpaceCreate(nullptr);
   static_space =
       statics.shapes.size() > 8 ? dHashSpaceCreate(nullptr) : dSimpleSpaceCreate(nullptr);
@@ -366,9 +360,6 @@ BodyPose World::chassis_pose() const {
   b.p_world_body_m = p.p_m;
   b.q_world_body = p.q;
   return b;
-}
-Vec3 World::chassis_velocity_world_m_s() const {
-  return detail::to_vec(dBodyGetLinearVel(impl_->model->chassis()));
 }
 const ImuSample& World::imu() const {
   return impl_->imu;

@@ -25,7 +25,9 @@ namespace wheg::engine {
 
 struct WorldOptions {
   Fidelity fidelity = Fidelity::articulated;
-  std::uint64_t seed = 0;           // ODE's random seed (dRandSetSeed) for this run
+  // The run's seed, for the drivers that reset a controller with it. The world itself draws
+  // no random numbers: dWorldStep uses none of ODE's (only dWorldQuickStep would).
+  std::uint64_t seed = 0;
   std::optional<RobotStart> start;  // overrides the scene's start
   bool profile = false;             // time collision and solver separately (steady clock)
 };
@@ -69,7 +71,6 @@ class World {
   // Hub angles relative to the chassis (unwrapped) and rates, hub order.
   const std::array<HubState, kHubCount>& hubs() const;
   BodyPose chassis_pose() const;
-  Vec3 chassis_velocity_world_m_s() const;
   const ImuSample& imu() const;
   // Contact forces of the last step, index wheel * n_arcs + arc.
   const std::vector<ArcContact>& arc_contacts() const;
