@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/metrics.hpp>
 
 namespace wheg::engine {
@@ -15,7 +16,7 @@ constexpr double kPi = std::numbers::pi;
 BodyPose pose(double x, double y, double z, double yaw) {
   BodyPose p;
   p.p_world_body_m = {x, y, z};
-  p.q_world_body = {std::cos(0.5 * yaw), 0.0, 0.0, std::sin(0.5 * yaw)};
+  p.q_world_body = math::quat_yaw(yaw);
   return p;
 }
 
