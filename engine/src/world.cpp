@@ -3,13 +3,14 @@
 #include <mutex>
 #include <sstream>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/obstacles.hpp>
 #include <wheg/engine/world.hpp>
+#include <wheg/robot/arc_curve.hpp>
 #include <wheg/robot/four_bar.hpp>
 #include <wheg/robot/height_extension.hpp>
 
 #include "contacts.hpp"
-#include "math.hpp"
 #include "ode_runtime.hpp"
 #include "robot_model.hpp"
 #include "static_world.hpp"
@@ -18,7 +19,6 @@
 namespace wheg::engine {
 namespace {
 
-constexpr int kArcSegments = 3;        // capsules an arc: within 0.9 mm of the true rim
 constexpr double kStartGap_m = 0.002;  // the lowest tip starts this far above the ground
 constexpr double kMaxCorrectingVel_m_s = 1.0;
 constexpr double kEdgeMargin_m = 0.3;  // chassis centre to terrain edge: the wheels reach 0.3 m
@@ -87,20 +87,6 @@ Status check_bushing(const RobotDescription& robot, const PhysicsParams& p) {
 }
 
 }  // namespace
-
-std::string_view to_string(PartKind kind) {
-  switch (kind) {
-    case PartKind::chassis:
-      return "chassis";
-    case PartKind::outer_hub:
-      return "outer_hub";
-    case PartKind::inner_hub:
-      return "inner_hub";
-    case PartKind::arc:
-      return "arc";
-  }
-  return "unknown";
-}
 
 class World::Impl {
  public:
@@ -180,7 +166,7 @@ Status World::Impl::build() {
       e0 = x->offset_below_rad;
     }
     setup.hubs[w] = kin::HubAngles{start.outer_hub_rad[w], start.outer_hub_rad[w] + e0};
-    auto tmpl = detail::make_arc_template(fb, module.arc_mass_kg, kArcSegments);
+    auto tmpl = detail::make_arc_template(fb, module.arc_mass_kg, kin::kArcSegments);
     if (!tmpl) return Error{tmpl.error().message, "robot.wheels[" + std::to_string(w) + "]"};
     setup.arcs[w] = *tmpl;
     auto lowest = detail::wheel_lowest_m(fb, module.n_arcs, *tmpl, setup.hubs[w]);
@@ -211,12 +197,6 @@ Status World::Impl::build() {
   dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading),
                                        threading);
   dWorldSetStepIslandsProcessingMaxThreadCount(world, 1);
-  {
-    // A process-wide value in ODE; dWorldStep never draws from it, but keep runs tidy.
-    static std::mutex seed_mutex;
-    const std::lock_guard lock(seed_mutex);
-    dRandSetSeed(static_cast<unsigned long>(options.seed));
-  }
   robot_space = dSimpleSpaceCreate(nullptr);
   static_space =
       statics.shapes.size() > 8 ? dHashSpaceCreate(nullptr) : dSimpleSpaceCreate(nullptr);
@@ -242,7 +222,7 @@ Status World::Impl::step() {
   for (std::size_t i = 0; i < kHubCount; ++i) {
     if (!std::isfinite(motor_nm[i])) {
       broken = Error{"non-finite motor torque on hub " + std::to_string(i) + " (" +
-                         model->parts()[1 + (i / 2) * (2 + robot.wheels[0].n_arcs) + i % 2].name +
+                         model->parts()[outer_hub_part_index(robot, i / 2) + i % 2].name +
                          ") at t = " + format_time(t_s) + " s",
                      "physics"};
       return *broken;
@@ -381,9 +361,6 @@ BodyPose World::chassis_pose() const {
   b.q_world_body = p.q;
   return b;
 }
-Vec3 World::chassis_velocity_world_m_s() const {
-  return detail::to_vec(dBodyGetLinearVel(impl_->model->chassis()));
-}
 const ImuSample& World::imu() const {
   return impl_->imu;
 }
@@ -399,7 +376,7 @@ double World::loop_error_m() const {
 double World::axle_error_m() const {
   return impl_->model->axle_error_m();
 }
-const std::vector<PartInfo>& World::parts() const {
+const std::vector<RobotPart>& World::parts() const {
   return impl_->model->parts();
 }
 void World::part_poses(std::vector<Pose>& out) const {
