@@ -13,9 +13,9 @@
 namespace wheg::app {
 namespace {
 
-std::string range_text(const controllers::ParamSpec& p) {
+std::string range_text(const ParamSpec& p) {
   std::ostringstream s;
-  s << "[" << p.min_value << ", " << p.max_value << "]";
+  s << "[" << p.min << ", " << p.max << "]";
   return s.str();
 }
 
@@ -56,8 +56,8 @@ nlohmann::ordered_json to_json(const std::vector<std::filesystem::path>& dirs,
       params.push_back({{"name", p.name},
                         {"unit", p.unit},
                         {"default", p.default_value},
-                        {"min", p.min_value},
-                        {"max", p.max_value},
+                        {"min", p.min},
+                        {"max", p.max},
                         {"description", p.description}});
     }
     doc["controllers"].push_back({{"name", info.name},

@@ -27,7 +27,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::string robot;
   std::string format = "csv";
-  controllers::ParamValues params;
+  ControllerParams params;
 };
 
 Expected<Options> parse(Args& args) {

@@ -43,14 +43,9 @@ template <typename Catalog>
 Catalog make_catalog(std::shared_ptr<const controllers::Registry> registry) {
   Catalog catalog;
   for (const auto& plugin : registry->plugins()) {
-    ControllerInfo info{plugin.name, plugin.description, {}};
-    for (const auto& p : plugin.params) {
-      info.params.push_back(
-          {p.name, p.unit, p.description, p.default_value, p.min_value, p.max_value});
-    }
-    catalog.available.push_back(std::move(info));
+    catalog.available.push_back(static_cast<const ControllerInfo&>(plugin));
   }
-  catalog.create = [registry](const std::string& name, const controllers::ParamValues& params,
+  catalog.create = [registry](const std::string& name, const ControllerParams& params,
                               const RobotDescription& robot) {
     return registry->create(name, robot, params);
   };
@@ -61,7 +56,7 @@ Catalog make_catalog(std::shared_ptr<const controllers::Registry> registry) {
 struct Common {
   RobotDescription robot;
   std::string controller;
-  controllers::ParamValues params;
+  ControllerParams params;
   std::uint64_t seed = 1;
   net::ServerConfig server;
   std::shared_ptr<const controllers::Registry> registry;

@@ -439,8 +439,12 @@ Expected<PreparedScenario> prepare_scenario(const Scenario& scenario, const Prep
   auto ctl = factory(s.controller, s.params, p.robot);
   if (!ctl) {
     const Error& e = ctl.error();
-    const bool param = e.message.find("parameter") != std::string::npos;
-    return in_file(s, param ? "controller.params" : "controller", param ? e.message : e.describe());
+    if (e.code == "unknown_name" || e.code == "out_of_range" || e.code == "bad_parameter") {
+      // validate_param names "params.<name>": the file's path to it is controller.params.<name>.
+      const bool named = e.field.rfind("params.", 0) == 0;
+      return in_file(s, named ? "controller." + e.field : "controller.params", e.message);
+    }
+    return in_file(s, "controller", e.describe());
   }
   Controller& c = **ctl;
   RobotState state;

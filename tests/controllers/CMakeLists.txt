@@ -2,7 +2,7 @@
 # so that none ever lands in ${WHEG_PLUGIN_DIR}, where `wheg controllers` would list it).
 set(broken_dir "${CMAKE_CURRENT_BINARY_DIR}/broken")
 set(broken_cases hold wrong_abi no_entry raw_throw wrapped_throw nan_output duplicate_name
-    bad_default)
+    bad_default short_table picky v1_hold)
 set(broken_targets "")
 foreach(case ${broken_cases})
   string(TOUPPER "${case}" macro)
@@ -14,7 +14,7 @@ endforeach()
 
 wheg_test(controllers_tests
   SOURCES host_test.cpp cpg_test.cpp loop_test.cpp alloc_test.cpp
-  DEPS wheg::controller_host wheg::robot wheg::core)
+  DEPS wheg::controller_host wheg::controller_api wheg::robot wheg::core)
 target_compile_definitions(controllers_tests PRIVATE WHEG_BROKEN_PLUGIN_DIR="${broken_dir}")
 add_dependencies(controllers_tests ${broken_targets})
 

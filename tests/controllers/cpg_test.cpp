@@ -303,9 +303,8 @@ TEST_P(EveryController, FirstTargetsStartAtTheMeasuredHubs) {
 // Halving dt changes the steady-state frequency by less than 0.1 %, with one substep per tick.
 TEST_P(EveryController, HalvingDtKeepsTheFrequency) {
   const std::string name = GetParam();
-  const controllers::ParamValues params = name == "direct"
-                                              ? controllers::ParamValues{}
-                                              : controllers::ParamValues{{"max_step_s", 0.05}};
+  const ControllerParams params =
+      name == "direct" ? ControllerParams{} : ControllerParams{{"max_step_s", 0.05}};
   const double duration = name == "vanderpol" ? 120.0 : 40.0;
   std::array<double, 2> freq{};
   for (int k = 0; k < 2; ++k) {

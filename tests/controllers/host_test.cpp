@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include <wheg/controller_api.h>
+
 #include "test_support.hpp"
 
 namespace wheg::test {
@@ -35,11 +37,104 @@ TEST(PluginHost, LoadsAWellFormedPlugin) {
   auto c = controllers::create_controller(*lib, paper_robot());
   ASSERT_TRUE(c.ok()) << c.error().describe();
   EXPECT_EQ((*c)->name(), "hold");
-  EXPECT_EQ((*c)->state_names().size(), 1u);
+  EXPECT_EQ((*c)->state_names().size(), 2u);
+  EXPECT_EQ(info.abi_version, WHEG_CONTROLLER_ABI_VERSION);
+  EXPECT_FALSE(info.live_params);  // no set_params member: the table's entry is null
 }
 
 TEST(PluginHost, RefusesWrongAbiVersion) {
-  expect_refused(broken("wrong_abi"), "ABI version 2");
+  expect_refused(broken("wrong_abi"),
+                 "ABI version " + std::to_string(WHEG_CONTROLLER_ABI_VERSION + 1) +
+                     ", this host speaks 1 to " + std::to_string(WHEG_CONTROLLER_ABI_VERSION));
+}
+
+TEST(PluginHost, RefusesAVersion2TableOfVersion1Size) {
+  expect_refused(broken("short_table"),
+                 "plugin table is " + std::to_string(WHEG_CONTROLLER_PLUGIN_V1_SIZE) +
+                     " bytes, ABI 2 needs " + std::to_string(sizeof(wheg_controller_plugin)));
+}
+
+// A plugin built against the version 1 header loads and runs; its parameters cannot change
+// live (the session then makes a new controller), even though its class has set_params.
+TEST(PluginHost, LoadsAVersion1PluginWhoseParametersChangeOnlyByRecreating) {
+  auto lib = controllers::load_plugin(broken("v1_hold"));
+  ASSERT_TRUE(lib.ok()) << lib.error().describe();
+  const auto& info = controllers::plugin_info(**lib);
+  EXPECT_EQ(info.abi_version, 1u);
+  EXPECT_FALSE(info.live_params);
+  auto c = controllers::create_controller(*lib, paper_robot(), {{"gain", 2.0}});
+  ASSERT_TRUE(c.ok()) << c.error().describe();
+  RobotState state;
+  HubTargets t;
+  ASSERT_TRUE((*c)->reset(1, state));
+  ASSERT_TRUE((*c)->update({0.02, DriveCommand{}, state}, t));
+  EXPECT_EQ((*c)->state_values()[1], 2.0);
+  const Status s = (*c)->set_params({{"gain", 3.0}});
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().code, "unsupported");
+  EXPECT_NE(s.error().message.find("ABI 1"), std::string::npos) << s.error().message;
+  ASSERT_TRUE((*c)->update({0.02, DriveCommand{}, state}, t));
+  EXPECT_EQ((*c)->state_values()[1], 2.0);  // unchanged: set_params was not called
+  // A range error is still a range error, whatever the version.
+  EXPECT_EQ((*c)->set_params({{"gain", 11.0}}).error().code, "out_of_range");
+}
+
+TEST(PluginHost, SetParamsChangesTheLiveInstanceAndKeepsItsState) {
+  auto lib = controllers::load_plugin(broken("picky"));
+  ASSERT_TRUE(lib.ok()) << lib.error().describe();
+  EXPECT_TRUE(controllers::plugin_info(**lib).live_params);
+  auto c = controllers::create_controller(*lib, paper_robot());
+  ASSERT_TRUE(c.ok()) << c.error().describe();
+  RobotState state;
+  HubTargets t;
+  ASSERT_TRUE((*c)->reset(1, state));
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE((*c)->update({0.02, DriveCommand{}, state}, t));
+  ASSERT_TRUE((*c)->set_params({{"gain", 4.0}}));
+  ASSERT_TRUE((*c)->update({0.02, DriveCommand{}, state}, t));
+  EXPECT_EQ((*c)->state_values()[0], 4.0);  // the tick count went on: no reset
+  EXPECT_EQ((*c)->state_values()[1], 4.0);
+}
+
+TEST(PluginHost, SetParamsRefusalsCarryACodeAndKeepTheOldValues) {
+  auto lib = controllers::load_plugin(broken("picky"));
+  ASSERT_TRUE(lib.ok());
+  auto c = controllers::create_controller(*lib, paper_robot(), {{"gain", 2.0}});
+  ASSERT_TRUE(c.ok()) << c.error().describe();
+  RobotState state;
+  HubTargets t;
+  ASSERT_TRUE((*c)->reset(1, state));
+  const Status refused = (*c)->set_params({{"gain", 6.0}});  // in range, refused by the plugin
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, "bad_parameter");
+  EXPECT_EQ(refused.error().field, "params");
+  EXPECT_NE(refused.error().message.find("gain 6 above 5"), std::string::npos)
+      << refused.error().message;
+  const Status range = (*c)->set_params({{"gain", 10.5}});
+  ASSERT_FALSE(range);
+  EXPECT_EQ(range.error().code, "out_of_range");
+  EXPECT_EQ(range.error().field, "params.gain");
+  const Status unknown = (*c)->set_params({{"gian", 1.0}});
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code, "unknown_name");
+  EXPECT_EQ(unknown.error().field, "params.gian");
+  // Still running, with the values it had.
+  ASSERT_TRUE((*c)->update({0.02, DriveCommand{}, state}, t));
+  EXPECT_EQ((*c)->state_values()[1], 2.0);
+  // A plugin without set_params says so with the code the sessions fall back on.
+  auto hold =
+      controllers::create_controller(*controllers::load_plugin(broken("hold")), paper_robot());
+  ASSERT_TRUE(hold.ok());
+  EXPECT_EQ((*hold)->set_params({{"gain", 2.0}}).error().code, "unsupported");
+}
+
+TEST(PluginHost, CreateRefusalsCarryACode) {
+  auto lib = controllers::load_plugin(broken("picky"));
+  ASSERT_TRUE(lib.ok());
+  auto refused = controllers::create_controller(*lib, paper_robot(), {{"gain", 9.0}});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, "bad_parameter");
+  EXPECT_NE(refused.error().message.find("gain above 8"), std::string::npos)
+      << refused.error().message;
 }
 
 TEST(PluginHost, RefusesMissingEntryPoint) {
@@ -78,15 +173,24 @@ TEST(PluginHost, ReportsAMissingFolder) {
   EXPECT_EQ(registry.refused()[0].field, "/nonexistent/wheg/plugins");
 }
 
+// The one check of core (validate_params): the same field, text and code as net/ and the
+// sessions give.
 TEST(PluginHost, RefusesParametersOutOfRangeOrUnknown) {
   auto bad = builtin_registry().create("kuramoto", paper_robot(), {{"a_r", 1000.0}});
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().field.find("kuramoto.so"), std::string::npos) << bad.error().describe();
-  EXPECT_NE(bad.error().message.find("a_r = 1000 is out of range [0.1, 200]"), std::string::npos)
-      << bad.error().message;
+  const ParamSpec* a_r = find_param(*builtin_registry().find("kuramoto"), "a_r");
+  ASSERT_NE(a_r, nullptr);
+  const Status expected = validate_param(*a_r, 1000.0);
+  ASSERT_FALSE(expected);
+  EXPECT_EQ(bad.error().field, "params.a_r");
+  EXPECT_EQ(bad.error().code, "out_of_range");
+  EXPECT_EQ(bad.error().message, expected.error().message);
+  EXPECT_NE(bad.error().message.find("[0.1, 200] 1/s"), std::string::npos) << bad.error().message;
   auto unknown = builtin_registry().create("kuramoto", paper_robot(), {{"a_q", 1.0}});
   ASSERT_FALSE(unknown.ok());
-  EXPECT_NE(unknown.error().message.find("no parameter 'a_q'"), std::string::npos);
+  EXPECT_EQ(unknown.error().code, "unknown_name");
+  EXPECT_EQ(unknown.error().field, "params.a_q");
+  EXPECT_NE(unknown.error().message.find("kuramoto"), std::string::npos);
   auto none = builtin_registry().create("nonesuch", paper_robot());
   ASSERT_FALSE(none.ok());
   EXPECT_NE(none.error().message.find("kuramoto"), std::string::npos);  // lists what exists

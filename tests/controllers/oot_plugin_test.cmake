@@ -1,7 +1,7 @@
 # ctest script: install the controller API of this build into a fresh prefix, configure
 # and build tests/controllers/example_plugin against it with find_package(wheg), then load
-# the result through the host. Variables: BUILD_DIR, WORK_DIR, SOURCE_DIR, LOAD_CHECK,
-# CXX_COMPILER, CXX_FLAGS, LAUNCHER, GENERATOR.
+# both results (the ABI 2 plugin and its ABI 1 build) through the host. Variables:
+# BUILD_DIR, WORK_DIR, SOURCE_DIR, LOAD_CHECK, CXX_COMPILER, CXX_FLAGS, LAUNCHER, GENERATOR.
 
 set(prefix "${WORK_DIR}/prefix")
 set(example_build "${WORK_DIR}/build")
@@ -29,4 +29,5 @@ if(LAUNCHER)
 endif()
 run(configure ${CMAKE_COMMAND} ${configure_args})
 run(build ${CMAKE_COMMAND} --build "${example_build}")
-run(load "${LOAD_CHECK}" "${example_build}/example_roll.so")
+run(load "${LOAD_CHECK}" "${example_build}/example_roll.so" 2)
+run(load_v1 "${LOAD_CHECK}" "${example_build}/example_roll_v1.so" 1)

@@ -27,7 +27,7 @@ inline const controllers::Registry& builtin_registry() {
 }
 
 inline std::unique_ptr<Controller> make(const std::string& name,
-                                        const controllers::ParamValues& params = {}) {
+                                        const ControllerParams& params = {}) {
   auto c = builtin_registry().create(name, paper_robot(), params);
   EXPECT_TRUE(c.ok()) << (c.ok() ? "" : c.error().describe());
   return c.ok() ? std::move(c).value() : nullptr;

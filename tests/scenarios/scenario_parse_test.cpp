@@ -326,15 +326,15 @@ TEST(ScenarioPrepare, RefusesAControllerThatIsNotInstalled) {
 TEST(ScenarioPrepare, RefusesAParameterTheControllerDoesNotHave) {
   const Error e =
       prepare_error(with_controller(R"({"name": "hopf", "params": {"gain": 1}})", kStraight));
-  EXPECT_EQ(e.field, "t: controller.params");
-  EXPECT_NE(e.message.find("has no parameter 'gain'"), std::string::npos) << e.describe();
+  EXPECT_EQ(e.field, "t: controller.params.gain");
+  EXPECT_NE(e.message.find("no such parameter of hopf"), std::string::npos) << e.describe();
 }
 
 TEST(ScenarioPrepare, RefusesAParameterOutOfRange) {
   const Error e =
       prepare_error(with_controller(R"({"name": "hopf", "params": {"a": 1000}})", kStraight));
-  EXPECT_EQ(e.field, "t: controller.params");
-  EXPECT_NE(e.message.find("out of range"), std::string::npos) << e.describe();
+  EXPECT_EQ(e.field, "t: controller.params.a");
+  EXPECT_NE(e.message.find("must be in [0.1, 100] 1/s"), std::string::npos) << e.describe();
 }
 
 TEST(ScenarioPrepare, RefusesACommandTheControllerRefuses) {

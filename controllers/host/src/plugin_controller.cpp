@@ -74,23 +74,35 @@ int extension_callback(void* context, int wheel, double h_m, wheg_extension* out
   }
 }
 
-const char* code_name(int code) {
-  switch (code) {
+// A wheg_status in words (for messages) and as Error::code (for callers): NO_MEMORY,
+// INTERNAL and codes this host does not know are all "internal" there.
+struct StatusNames {
+  const char* text;
+  const char* code;
+};
+StatusNames status_names(int status) {
+  switch (status) {
     case WHEG_ERR_BAD_PARAMETER:
-      return "bad parameter";
+      return {"bad parameter", "bad_parameter"};
     case WHEG_ERR_BAD_COMMAND:
-      return "command refused";
+      return {"command refused", "bad_command"};
     case WHEG_ERR_BAD_ROBOT:
-      return "robot not supported";
+      return {"robot not supported", "bad_robot"};
     case WHEG_ERR_BAD_INPUT:
-      return "bad input";
+      return {"bad input", "bad_input"};
     case WHEG_ERR_NO_MEMORY:
-      return "out of memory";
+      return {"out of memory", "internal"};
     case WHEG_ERR_INTERNAL:
-      return "internal error";
+      return {"internal error", "internal"};
     default:
-      return "error";
+      return {"error", "internal"};
   }
+}
+const char* code_name(int status) {
+  return status_names(status).text;
+}
+const char* error_code(int status) {
+  return status_names(status).code;
 }
 
 void fill_state(const RobotState& state, wheg_controller_input& in) {
@@ -114,10 +126,11 @@ void fill_command(const DriveCommand& command, wheg_controller_input& in) {
 class PluginController final : public Controller {
  public:
   PluginController(std::shared_ptr<const PluginLibrary> library,
-                   std::unique_ptr<KinematicsContext> kin, void* instance)
+                   std::unique_ptr<KinematicsContext> kin, void* instance, ControllerParams params)
       : library_(std::move(library)),
         kin_(std::move(kin)),
         instance_(instance),
+        params_(std::move(params)),
         names_(library_->info().state_names),
         values_(names_.size(), 0.0) {}
 
@@ -182,30 +195,70 @@ class PluginController final : public Controller {
     return {};
   }
 
+  // Validates, hands every value (schema order) to the plugin, and keeps them only when it
+  // accepts. The state is the plugin's to keep: nothing here touches it.
+  Status set_params(const ControllerParams& params) override {
+    const PluginInfo& info = library_->info();
+    if (auto s = validate_params(info, params); !s) return s;
+    const auto entry = library_->set_params();
+    if (entry == nullptr) {
+      return Error{info.name + " cannot change parameters while running (plugin ABI " +
+                       std::to_string(info.abi_version) +
+                       (info.abi_version >= 2 ? ", no set_params" : "") + ")",
+                   "params", "unsupported"};
+    }
+    if (fault_) return *fault_;
+    ControllerParams next = params_;
+    for (const auto& [name, value] : params) next[name] = value;
+    const std::vector<double> values = param_vector(info, next);
+    message_[0] = '\0';
+    int rc = WHEG_ERR_INTERNAL;
+    try {
+      rc = entry(instance_, values.data(), values.size(), message_.data(), message_.size());
+    } catch (...) {
+      return fault_now("set_params let an exception escape; the controller is stopped");
+    }
+    // NO_MEMORY, INTERNAL or an unknown code: the instance may be broken, stop it.
+    if (rc < WHEG_OK || rc > WHEG_ERR_BAD_INPUT) return plugin_error("set_params", rc);
+    if (rc != WHEG_OK) {
+      // A refusal: the plugin keeps its previous values (the ABI's rule), and so do we.
+      return Error{info.name + " refused the parameters: " + message_text(), "params",
+                   error_code(rc)};
+    }
+    params_ = std::move(next);
+    return {};
+  }
+
   std::span<const std::string> state_names() const override { return names_; }
   std::span<const double> state_values() const override { return values_; }
 
  private:
-  Status fault_now(const std::string& what) {
-    fault_ = Error{library_->info().name + ": " + what, library_->info().file.string()};
+  Status fault_now(const std::string& what, const char* code = "internal") {
+    fault_ = Error{library_->info().name + ": " + what, library_->info().file.string(), code};
     return *fault_;
+  }
+
+  std::string message_text() {
+    message_.back() = '\0';
+    return message_[0] != '\0' ? message_.data() : "(no message)";
   }
 
   // Refusals of the command or input leave the controller running (the loop decides); an
   // internal error stops it.
   Status plugin_error(const char* call, int rc) {
-    message_.back() = '\0';
-    const std::string text = message_[0] != '\0' ? message_.data() : "(no message)";
+    const std::string text = message_text();
     if (rc == WHEG_ERR_BAD_COMMAND)
-      return Error{library_->info().name + " refused: " + text, "command"};
+      return Error{library_->info().name + " refused: " + text, "command", "bad_command"};
     if (rc == WHEG_ERR_BAD_INPUT)
-      return Error{library_->info().name + " refused: " + text, "input"};
-    return fault_now(std::string(call) + " failed (" + code_name(rc) + "): " + text);
+      return Error{library_->info().name + " refused: " + text, "input", "bad_input"};
+    return fault_now(std::string(call) + " failed (" + code_name(rc) + "): " + text,
+                     error_code(rc));
   }
 
   std::shared_ptr<const PluginLibrary> library_;
   std::unique_ptr<KinematicsContext> kin_;
   void* instance_;
+  ControllerParams params_;  // every parameter of the schema, as the plugin has them
   std::vector<std::string> names_;
   std::vector<double> values_;
   std::array<char, 512> message_{};
@@ -238,29 +291,14 @@ Expected<RobotFacts> robot_facts(const RobotDescription& robot) {
 
 Expected<std::unique_ptr<Controller>> create_controller(
     std::shared_ptr<const PluginLibrary> library, const RobotDescription& robot,
-    const ParamValues& params) {
+    const ControllerParams& params) {
   const PluginInfo& info = library->info();
   const std::string file = info.file.string();
-  std::vector<double> values;
-  for (const ParamSpec& p : info.params) values.push_back(p.default_value);
-  for (const auto& [name, value] : params) {
-    const auto it = std::find_if(info.params.begin(), info.params.end(),
-                                 [&](const ParamSpec& p) { return p.name == name; });
-    if (it == info.params.end()) {
-      std::string known;
-      for (const ParamSpec& p : info.params) known += (known.empty() ? "" : ", ") + p.name;
-      return Error{info.name + " has no parameter '" + name +
-                       "' (parameters: " + (known.empty() ? "none" : known) + ")",
-                   file};
-    }
-    if (!(std::isfinite(value) && value >= it->min_value && value <= it->max_value)) {
-      char text[200];
-      std::snprintf(text, sizeof text, "parameter %s = %g is out of range [%g, %g] %s",
-                    name.c_str(), value, it->min_value, it->max_value, it->unit.c_str());
-      return Error{info.name + ": " + text, file};
-    }
-    values[static_cast<std::size_t>(it - info.params.begin())] = value;
-  }
+  if (auto s = validate_params(info, params); !s) return s.error();
+  ControllerParams all;
+  for (const ParamSpec& p : info.params) all[p.name] = p.default_value;
+  for (const auto& [name, value] : params) all[name] = value;
+  const std::vector<double> values = param_vector(info, all);
 
   auto facts = robot_facts(robot);
   if (!facts) return facts.error();
@@ -289,14 +327,19 @@ Expected<std::unique_ptr<Controller>> create_controller(
     rc = library->table().create(&kin->c_facts, values.data(), values.size(), &instance,
                                  message.data(), message.size());
   } catch (...) {
-    return Error{info.name + ": create let an exception escape", file};
+    return Error{info.name + ": create let an exception escape", file, "internal"};
   }
   message.back() = '\0';
+  if (rc == WHEG_ERR_BAD_PARAMETER) {
+    return Error{info.name + " refused the parameters: " + message.data(), "params",
+                 "bad_parameter"};
+  }
   if (rc != WHEG_OK || instance == nullptr) {
-    return Error{info.name + ": create failed (" + code_name(rc) + "): " + message.data(), file};
+    return Error{info.name + ": create failed (" + code_name(rc) + "): " + message.data(), file,
+                 rc != WHEG_OK ? error_code(rc) : "internal"};
   }
   return std::unique_ptr<Controller>(
-      new PluginController(std::move(library), std::move(kin), instance));
+      new PluginController(std::move(library), std::move(kin), instance, std::move(all)));
 }
 
 }  // namespace wheg::controllers

@@ -39,16 +39,21 @@ std::string number(double x) {
   return buf;
 }
 
-// Checks the table and copies what the host needs into PluginInfo.
+// Checks the table and copies what the host needs into PluginInfo. `t` may be a version 1
+// table, which ends before set_params: nothing past its struct_size is read.
 Expected<PluginInfo> read_table(const wheg_controller_plugin& t,
                                 const std::filesystem::path& file) {
-  if (t.abi_version != WHEG_CONTROLLER_ABI_VERSION) {
+  if (t.abi_version < WHEG_CONTROLLER_ABI_VERSION_MIN ||
+      t.abi_version > WHEG_CONTROLLER_ABI_VERSION) {
     return refuse(file, "ABI version " + std::to_string(t.abi_version) + ", this host speaks " +
+                            std::to_string(WHEG_CONTROLLER_ABI_VERSION_MIN) + " to " +
                             std::to_string(WHEG_CONTROLLER_ABI_VERSION));
   }
-  if (t.struct_size < sizeof(wheg_controller_plugin)) {
-    return refuse(file, "plugin table is " + std::to_string(t.struct_size) + " bytes, expected " +
-                            std::to_string(sizeof(wheg_controller_plugin)));
+  const std::size_t needed =
+      t.abi_version == 1 ? WHEG_CONTROLLER_PLUGIN_V1_SIZE : sizeof(wheg_controller_plugin);
+  if (t.struct_size < needed) {
+    return refuse(file, "plugin table is " + std::to_string(t.struct_size) + " bytes, ABI " +
+                            std::to_string(t.abi_version) + " needs " + std::to_string(needed));
   }
   if (!valid_name(t.name)) {
     return refuse(file, "plugin name must be 1-64 characters of [a-z0-9_-]");
@@ -60,6 +65,8 @@ Expected<PluginInfo> read_table(const wheg_controller_plugin& t,
   info.name = t.name;
   info.description = text_or_empty(t.description);
   info.file = file;
+  info.abi_version = t.abi_version;
+  info.live_params = t.abi_version >= 2 && t.set_params != nullptr;
   if (t.param_count > 256 || (t.param_count > 0 && t.params == nullptr)) {
     return refuse(file, "malformed parameter schema");
   }
@@ -129,6 +136,7 @@ Expected<std::shared_ptr<const PluginLibrary>> load_plugin(const std::filesystem
   auto info = read_table(*table, file);
   if (!info) return info.error();
   library->table_ = table;
+  if (info->live_params) library->set_params_ = table->set_params;
   library->info_ = std::move(*info);
   return std::shared_ptr<const PluginLibrary>(std::move(library));
 }
@@ -189,7 +197,7 @@ const PluginInfo* Registry::find(std::string_view name) const {
 
 Expected<std::unique_ptr<Controller>> Registry::create(std::string_view name,
                                                        const RobotDescription& robot,
-                                                       const ParamValues& params) const {
+                                                       const ControllerParams& params) const {
   for (const auto& lib : libraries_) {
     if (lib->info().name == name) return create_controller(lib, robot, params);
   }
@@ -200,8 +208,8 @@ Expected<std::unique_ptr<Controller>> Registry::create(std::string_view name,
       std::string(name)};
 }
 
-Expected<ParamValues> parse_param_list(std::string_view text) {
-  ParamValues values;
+Expected<ControllerParams> parse_param_list(std::string_view text) {
+  ControllerParams values;
   while (!text.empty()) {
     const auto comma = text.find(',');
     const std::string_view item = text.substr(0, comma);

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
+// A plugin as the ABI 1 header built it: its table ends before set_params.
+#if defined(BROKEN_V1_HOLD)
+#define WHEG_PLUGIN_ABI_VERSION 1
+#endif
 #include <wheg/controller_plugin.hpp>
 
 namespace {
@@ -15,11 +19,23 @@ const wheg_param_spec kParams[] = {
     {"gain", "1/s", "a gain", 1.0, 0.0, 10.0},
 #endif
 };
-const char* const kStates[] = {"tick"};
+const char* const kStates[] = {"tick", "gain"};
 
 class Broken final : public wheg::plugin::ControllerBase {
  public:
-  Broken(const wheg_robot_facts&, wheg::plugin::Params) {}
+  Broken(const wheg_robot_facts&, wheg::plugin::Params p) : gain_(p[0]) {
+#if defined(BROKEN_PICKY)
+    if (gain_ > 8.0) throw wheg::plugin::PluginError(WHEG_ERR_BAD_PARAMETER, "gain above 8");
+#endif
+  }
+#if defined(BROKEN_PICKY) || defined(BROKEN_V1_HOLD)
+  // Live parameters; refuses a gain above 5 (inside the schema's range) and keeps the old.
+  int set_params(wheg::plugin::Params p, wheg::plugin::Message& msg) {
+    if (p[0] > 5.0) return msg.fail(WHEG_ERR_BAD_PARAMETER, "gain %g above 5 while running", p[0]);
+    gain_ = p[0];
+    return WHEG_OK;
+  }
+#endif
   int reset(std::uint64_t, const wheg_controller_input&, wheg::plugin::Message&) override {
     ticks_ = 0;
     return WHEG_OK;
@@ -32,6 +48,7 @@ class Broken final : public wheg::plugin::ControllerBase {
       out.vel_rad_s[i] = 0.0;
     }
     if (out.state_count > 0) out.state[0] = ticks_;
+    if (out.state_count > 1) out.state[1] = gain_;
 #if defined(BROKEN_NAN_OUTPUT)
     if (ticks_ >= 3) out.pos_rad[3] = std::nan("");
 #endif
@@ -43,6 +60,7 @@ class Broken final : public wheg::plugin::ControllerBase {
 
  private:
   int ticks_ = 0;
+  double gain_ = 0.0;
 };
 
 #if defined(BROKEN_RAW_THROW)
@@ -77,13 +95,24 @@ WHEG_CONTROLLER_ENTRY() {
                                             &raw_create,
                                             &raw_destroy,
                                             &raw_reset,
-                                            &raw_update};
+                                            &raw_update,
+                                            nullptr};
   return &table;
 #elif defined(BROKEN_WRONG_ABI)
   static wheg_controller_plugin table =
-      *wheg::plugin::table<Broken>("wrong_abi", "claims ABI 2", kParams, kStates);
+      *wheg::plugin::table<Broken>("wrong_abi", "claims the next ABI", kParams, kStates);
   table.abi_version = WHEG_CONTROLLER_ABI_VERSION + 1;
   return &table;
+#elif defined(BROKEN_SHORT_TABLE)
+  // Says ABI 2 but is only as long as a version 1 table.
+  static wheg_controller_plugin table =
+      *wheg::plugin::table<Broken>("short_table", "ABI 2, v1 size", kParams, kStates);
+  table.struct_size = WHEG_CONTROLLER_PLUGIN_V1_SIZE;
+  return &table;
+#elif defined(BROKEN_PICKY)
+  return wheg::plugin::table<Broken>("picky", "refuses some gains", kParams, kStates);
+#elif defined(BROKEN_V1_HOLD)
+  return wheg::plugin::table<Broken>("v1_hold", "holds the hubs, ABI 1", kParams, kStates);
 #elif defined(BROKEN_DUPLICATE_NAME)
   return wheg::plugin::table<Broken>("kuramoto", "a second kuramoto", kParams, kStates);
 #elif defined(BROKEN_NAN_OUTPUT)

@@ -1,5 +1,7 @@
 // Example out-of-tree plugin: rolls on collapsed wheels at the differential-drive rate.
-// Uses nothing but the installed <wheg/controller_plugin.hpp>.
+// Uses nothing but the installed <wheg/controller_plugin.hpp>. Built twice (CMakeLists.txt):
+// as an ABI 2 plugin whose speed_scale changes live, and with WHEG_PLUGIN_ABI_VERSION=1 as
+// a version 1 plugin (its table leaves set_params out).
 
 #include <cmath>
 
@@ -19,6 +21,12 @@ class ExampleRoll final : public wheg::plugin::ControllerBase {
 
   int reset(std::uint64_t, const wheg_controller_input& state, wheg::plugin::Message&) override {
     for (int i = 0; i < WHEG_WHEEL_COUNT; ++i) theta_[i] = state.hub_pos_rad[2 * i];
+    return WHEG_OK;
+  }
+
+  // ABI 2: a new speed_scale on the running instance; the wheel angles carry on.
+  int set_params(wheg::plugin::Params params, wheg::plugin::Message&) {
+    scale_ = params[0];
     return WHEG_OK;
   }
 
@@ -48,6 +56,11 @@ class ExampleRoll final : public wheg::plugin::ControllerBase {
 }  // namespace
 
 WHEG_CONTROLLER_ENTRY() {
+#if WHEG_PLUGIN_ABI_VERSION == 1
+  return wheg::plugin::table<ExampleRoll>("example_roll_v1", "out-of-tree example, ABI 1", kParams,
+                                          kStates);
+#else
   return wheg::plugin::table<ExampleRoll>("example_roll", "out-of-tree example: rolls on", kParams,
                                           kStates);
+#endif
 }

@@ -1,12 +1,18 @@
-/* wheg controller plugin ABI, version 1.
+/* wheg controller plugin ABI, version 2 (the host still loads version 1 plugins).
  *
  * A controller plugin is a shared library that exports one C function,
  *
  *     const wheg_controller_plugin* wheg_controller_plugin_entry(void);
  *
  * returning a static table: ABI version, name, parameter schema, state names for
- * telemetry, and the create / destroy / reset / update functions. The host (wheg's
- * controller_host library) checks the version before it reads anything else.
+ * telemetry, and the create / destroy / reset / update functions (and, from version 2, an
+ * optional set_params). The host (wheg's controller_host library) checks the version
+ * before it reads anything else.
+ *
+ * Versions: the version 1 table is a prefix of the version 2 table, so a plugin built
+ * against either header loads. The host reads set_params only from a table that says
+ * abi_version 2 and is long enough to hold it; a version 1 plugin's parameters change by
+ * creating a new instance (which resets its state).
  *
  * Rules for both sides:
  *  - Plain C: no exception, no C++ type and no ownership crosses this boundary. A function
@@ -33,7 +39,9 @@
 extern "C" {
 #endif
 
-#define WHEG_CONTROLLER_ABI_VERSION 1u
+#define WHEG_CONTROLLER_ABI_VERSION 2u
+/* The oldest ABI version the host still loads. */
+#define WHEG_CONTROLLER_ABI_VERSION_MIN 1u
 #define WHEG_CONTROLLER_ENTRY_NAME "wheg_controller_plugin_entry"
 #define WHEG_WHEEL_COUNT 4
 #define WHEG_HUB_COUNT 8
@@ -135,10 +143,13 @@ typedef struct wheg_controller_output {
 } wheg_controller_output;
 
 typedef struct wheg_controller_plugin {
-  /* Read first; nothing below is touched unless it equals WHEG_CONTROLLER_ABI_VERSION. */
+  /* Read first; nothing below is touched unless it is between WHEG_CONTROLLER_ABI_VERSION_MIN
+   * and WHEG_CONTROLLER_ABI_VERSION. */
   uint32_t abi_version;
-  uint32_t struct_size; /* sizeof(wheg_controller_plugin) as the plugin compiled it */
-  const char* name;     /* unique among loaded plugins: [a-z0-9_-]+ */
+  /* sizeof(wheg_controller_plugin) as the plugin compiled it (WHEG_CONTROLLER_PLUGIN_V1_SIZE
+   * for a version 1 table) */
+  uint32_t struct_size;
+  const char* name; /* unique among loaded plugins: [a-z0-9_-]+ */
   const char* description;
   const wheg_param_spec* params;
   size_t param_count;
@@ -156,7 +167,22 @@ typedef struct wheg_controller_plugin {
                size_t message_size);
   int (*update)(void* instance, const wheg_controller_input* input, wheg_controller_output* output,
                 char* message, size_t message_size);
+
+  /* ---- ABI version 2; a version 1 table ends here. ---- */
+
+  /* Optional (NULL: parameters change only by creating a new instance). Changes the
+   * parameter values of a live instance and keeps its state (oscillator phases, filters):
+   * the next update carries on from where the last one ended, with the new values.
+   * `params` holds param_count values in schema order, already range-checked by the host.
+   * Returns WHEG_OK, or WHEG_ERR_BAD_PARAMETER with the reason in `message` for a
+   * combination the plugin cannot use; on any error the instance must keep its previous
+   * values. Called on the control thread between two updates (never during one). */
+  int (*set_params)(void* instance, const double* params, size_t param_count, char* message,
+                    size_t message_size);
 } wheg_controller_plugin;
+
+/* struct_size of a version 1 table: everything before set_params. */
+#define WHEG_CONTROLLER_PLUGIN_V1_SIZE offsetof(wheg_controller_plugin, set_params)
 
 typedef const wheg_controller_plugin* (*wheg_controller_entry_fn)(void);
 

@@ -8,6 +8,8 @@
 //               wheg::plugin::Message& msg) override;
 //     int update(const wheg_controller_input& in, wheg_controller_output& out,
 //                wheg::plugin::Message& msg) override;
+//     // Optional (ABI 2): new parameter values on the live instance, state kept.
+//     int set_params(wheg::plugin::Params params, wheg::plugin::Message& msg);
 //   };
 //   WHEG_CONTROLLER_ENTRY() {
 //     return wheg::plugin::table<MyController>("my_controller", "what it does", kParams,
@@ -18,7 +20,14 @@
 // message, so nothing but C crosses the boundary. update() should still report refusals by
 // returning msg.fail(...): that path neither throws nor allocates.
 // Needs C++17 and nothing but this header and controller_api.h.
+//
+// The table says ABI version 2, with set_params when the class has a member
+//   int set_params(wheg::plugin::Params, wheg::plugin::Message&)
+// (not virtual: the table is NULL there when the class has none). Define
+// WHEG_PLUGIN_ABI_VERSION to 1 before including this header to build a version 1 table
+// (what a plugin built against the version 1 header exports; any set_params is left out).
 
+#include <array>
 #include <cstdarg>
 #include <cstddef>
 #include <cstdint>
@@ -27,8 +36,18 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include <wheg/controller_api.h>
+
+#ifndef WHEG_PLUGIN_ABI_VERSION
+#define WHEG_PLUGIN_ABI_VERSION WHEG_CONTROLLER_ABI_VERSION
+#endif
+#if WHEG_PLUGIN_ABI_VERSION < WHEG_CONTROLLER_ABI_VERSION_MIN || \
+    WHEG_PLUGIN_ABI_VERSION > WHEG_CONTROLLER_ABI_VERSION
+#error "WHEG_PLUGIN_ABI_VERSION must be between WHEG_CONTROLLER_ABI_VERSION_MIN and _VERSION"
+#endif
 
 namespace wheg::plugin {
 
@@ -120,6 +139,14 @@ inline int from_exception(Message& msg) {
   }
 }
 
+// Whether T has `int set_params(Params, Message&)`.
+template <class T, class = void>
+struct has_set_params : std::false_type {};
+template <class T>
+struct has_set_params<T, std::void_t<decltype(std::declval<T&>().set_params(
+                             std::declval<Params>(), std::declval<Message&>()))>> : std::true_type {
+};
+
 template <class T>
 struct Thunks {
   static int create(const wheg_robot_facts* robot, const double* params, std::size_t param_count,
@@ -171,24 +198,54 @@ struct Thunks {
       return from_exception(msg);
     }
   }
+
+  static int set_params(void* instance, const double* params, std::size_t param_count,
+                        char* message, std::size_t message_size) noexcept {
+    Message msg(message, message_size);
+    if (instance == nullptr || (params == nullptr && param_count > 0)) {
+      return msg.fail(WHEG_ERR_BAD_INPUT, "set_params: null pointer");
+    }
+    try {
+      // create() made a T and handed it out as its ControllerBase.
+      T* self = static_cast<T*>(static_cast<ControllerBase*>(instance));
+      return self->set_params(Params(params, param_count), msg);
+    } catch (...) {
+      return from_exception(msg);
+    }
+  }
 };
+
+template <class T>
+constexpr auto set_params_entry() {
+  using Fn = int (*)(void*, const double*, std::size_t, char*, std::size_t);
+  if constexpr (has_set_params<T>::value) {
+    return static_cast<Fn>(&Thunks<T>::set_params);
+  } else {
+    return static_cast<Fn>(nullptr);
+  }
+}
 
 template <class T>
 const wheg_controller_plugin* make_table(const char* name, const char* description,
                                          const wheg_param_spec* params, std::size_t param_count,
                                          const char* const* state_names, std::size_t state_count) {
-  static const wheg_controller_plugin table{WHEG_CONTROLLER_ABI_VERSION,
-                                            sizeof(wheg_controller_plugin),
-                                            name,
-                                            description,
-                                            params,
-                                            param_count,
-                                            state_names,
-                                            state_count,
-                                            &Thunks<T>::create,
-                                            &Thunks<T>::destroy,
-                                            &Thunks<T>::reset,
-                                            &Thunks<T>::update};
+  // ABI 1: what the version 1 header built; the host reads nothing past update.
+  constexpr bool v1 = WHEG_PLUGIN_ABI_VERSION == 1;
+  static const wheg_controller_plugin table{
+      v1 ? 1u : WHEG_CONTROLLER_ABI_VERSION,
+      static_cast<std::uint32_t>(v1 ? WHEG_CONTROLLER_PLUGIN_V1_SIZE
+                                    : sizeof(wheg_controller_plugin)),
+      name,
+      description,
+      params,
+      param_count,
+      state_names,
+      state_count,
+      &Thunks<T>::create,
+      &Thunks<T>::destroy,
+      &Thunks<T>::reset,
+      &Thunks<T>::update,
+      v1 ? nullptr : set_params_entry<T>()};
   return &table;
 }
 
@@ -200,6 +257,14 @@ const wheg_controller_plugin* table(const char* name, const char* description,
                                     const wheg_param_spec (&params)[P],
                                     const char* const (&state_names)[S]) {
   return detail::make_table<T>(name, description, params, P, state_names, S);
+}
+
+// The same from std::array (e.g. built by a constexpr function); static, as above.
+template <class T, std::size_t P, std::size_t S>
+const wheg_controller_plugin* table(const char* name, const char* description,
+                                    const std::array<wheg_param_spec, P>& params,
+                                    const std::array<const char*, S>& state_names) {
+  return detail::make_table<T>(name, description, params.data(), P, state_names.data(), S);
 }
 
 // For a controller without parameters.

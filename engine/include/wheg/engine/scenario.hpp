@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,6 +15,7 @@
 #include <vector>
 
 #include <wheg/core/controller.hpp>
+#include <wheg/core/controller_params.hpp>
 #include <wheg/core/drive_command.hpp>
 #include <wheg/core/expected.hpp>
 #include <wheg/engine/fidelity.hpp>
@@ -45,7 +45,8 @@ struct StartOverride {
   bool operator==(const StartOverride&) const = default;
 };
 
-using ControllerParams = std::map<std::string, double, std::less<>>;
+// Parameter values by name: the one type of core/controller_params.hpp.
+using ControllerParams = wheg::ControllerParams;
 
 struct Scenario {
   std::string name;   // the file name without .json
