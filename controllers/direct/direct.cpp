@@ -41,6 +41,12 @@ class Direct final : public wheg::plugin::ControllerBase {
   Direct(const wheg_robot_facts& robot, wheg::plugin::Params p)
       : map_((check_robot(robot), robot)), a_x_(p[kAx]) {}
 
+  // A new a_x takes effect on the next tick; the wheel angles and extensions carry on.
+  int set_params(wheg::plugin::Params p, wheg::plugin::Message&) {
+    a_x_ = p[kAx];
+    return WHEG_OK;
+  }
+
   int reset(std::uint64_t, const wheg_controller_input& state, wheg::plugin::Message&) override {
     y_.fill(0.0);
     for (std::size_t i = 0; i < kWheels; ++i) {

@@ -27,27 +27,15 @@ namespace {
 
 using namespace wheg::cpg;
 
-enum Param : std::size_t {
-  kAr,
-  kAx,
-  kAlign,
-  kOmega,
-  kWalk,
-  kPSq,
-  kA,
-  kOmegaSq,
-  kFollow,
-  kMaxStep,
-  kParamCount
-};
+// The model's own parameters (cpg_params adds the shared a_r, a_x, a_align, k_omega and
+// max_step_s around them; k_omega filters the frequency behind the time scale).
+constexpr std::size_t kWalk = model_param(0);
+constexpr std::size_t kPSq = model_param(1);
+constexpr std::size_t kA = model_param(2);
+constexpr std::size_t kOmegaSq = model_param(3);
+constexpr std::size_t kFollow = model_param(4);
 
-const wheg_param_spec kParams[] = {
-    {"a_r", "1/s", "convergence gain of the extension difference a_e* towards R", 20.0, 0.1, 200.0},
-    {"a_x", "1/s", "convergence gain of the maximum extension e* towards X", 20.0, 0.1, 200.0},
-    {"a_align", "1/s", "gain of the phase alignment c_i (start-up from the measured hubs, new h)",
-     4.0, 0.1, 200.0},
-    {"k_omega", "1/s", "filter gain of the commanded frequency behind the time scale", 5.0, 0.1,
-     100.0},
+constexpr wheg_param_spec kModelParams[] = {
     {"k_walk", "", "off-diagonal entry of K_walk (paper: -0.2)", -0.2, -1.0, 1.0},
     {"p_sq", "", "p_i^2 (paper: 2.0)", 2.0, 0.1, 10.0},
     {"a", "", "a_i (paper: 1.5)", 1.5, 0.01, 10.0},
@@ -55,17 +43,13 @@ const wheg_param_spec kParams[] = {
     {"follow_speed", "",
      "1: time-scale the oscillator by omega*/omega so the wheels follow v; 0: fixed frequency", 1.0,
      0.0, 1.0},
-    {"max_step_s", "s", "longest integrator substep (RK4)", 0.01, 1e-4, 0.05},
 };
-static_assert(std::size(kParams) == kParamCount);
+constexpr auto kParams = cpg_params(kModelParams);
 
-const char* const kStateNames[] = {
-    "phase_0_rad",   "phase_1_rad",   "phase_2_rad",  "phase_3_rad",   "freq_0_rad_s",
-    "freq_1_rad_s",  "freq_2_rad_s",  "freq_3_rad_s", "omega_0_rad_s", "omega_1_rad_s",
-    "omega_2_rad_s", "omega_3_rad_s", "x_0",          "x_1",           "x_2",
-    "x_3",           "y_0",           "y_1",          "y_2",           "y_3",
-    "time_scale",
+constexpr const char* kModelStates[] = {
+    "x_0", "x_1", "x_2", "x_3", "y_0", "y_1", "y_2", "y_3", "time_scale",
 };
+constexpr auto kStateNames = cpg_state_names(kModelStates);
 
 constexpr std::size_t kX = 0;
 constexpr std::size_t kY = 4;
@@ -74,34 +58,31 @@ constexpr ShapeLayout kShape{12};
 constexpr std::size_t kStateSize = 12 + ShapeLayout::kSize;
 using State = std::array<double, kStateSize>;
 
-class VanDerPol final : public wheg::plugin::ControllerBase {
+class VanDerPol final : public CpgPlugin<VanDerPol> {
  public:
-  VanDerPol(const wheg_robot_facts& robot, wheg::plugin::Params p)
-      : map_((check_robot(robot), robot)) {
-    gains_ = {p[kAr], p[kAx], p[kAlign]};
-    k_omega_ = p[kOmega];
+  VanDerPol(const wheg_robot_facts& robot, wheg::plugin::Params p) : CpgPlugin(robot, p) {
+    apply(p);
+  }
+
+  void apply(const wheg::plugin::Params& p) {
     k_walk_ = p[kWalk];
     p_sq_ = p[kPSq];
     a_ = p[kA];
     omega_sq_ = p[kOmegaSq];
     follow_speed_ = p[kFollow] >= 0.5;
-    max_step_s_ = p[kMaxStep];
   }
 
   int reset(std::uint64_t seed, const wheg_controller_input& state,
             wheg::plugin::Message&) override {
-    const auto phase0 = random_phases(seed);
-    y_.fill(0.0);
-    // Near the limit cycle (|x| about 2p) at the drawn phase: phi = -atan2(y, x).
-    const double radius = 2.0 * std::sqrt(p_sq_);
-    for (std::size_t i = 0; i < kWheels; ++i) {
-      y_[kX + i] = radius * std::cos(phase0[i]);
-      y_[kY + i] = -radius * std::sin(phase0[i]);
-      phase_[i].reset(phase0[i]);
-    }
-    shape_reset(kShape, map_, state, phase0, y_);
-    map_.invalidate();
-    return WHEG_OK;
+    return restart(seed, state, kShape, y_, [&](const std::array<double, kWheels>& phase0) {
+      // Near the limit cycle (|x| about 2p) at the drawn phase: phi = -atan2(y, x).
+      const double radius = 2.0 * std::sqrt(p_sq_);
+      for (std::size_t i = 0; i < kWheels; ++i) {
+        y_[kX + i] = radius * std::cos(phase0[i]);
+        y_[kY + i] = -radius * std::sin(phase0[i]);
+        phase_[i].reset(phase0[i]);
+      }
+    });
   }
 
   int update(const wheg_controller_input& in, wheg_controller_output& out,
@@ -120,27 +101,17 @@ class VanDerPol final : public wheg::plugin::ControllerBase {
     }
     if (const int rc = map_.update(in, msg); rc != WHEG_OK) return rc;
     std::array<double, kWheels> omega_star{};
-    double fastest_scale = 1.0;
-    for (std::size_t i = 0; i < kWheels; ++i) {
-      omega_star[i] = map_.wheel(i).omega_star_rad_s;
-      fastest_scale = std::fmax(fastest_scale, std::fabs(omega_star[i]) / omega0());
-      fastest_scale = std::fmax(fastest_scale, std::fabs(y_[kOmegaState + i]) / omega0());
-    }
+    const double fastest_scale =
+        std::fmax(1.0, commanded_rates(y_, kOmegaState, omega_star) / omega0());
     const ShapeTargets targets = shape_targets(kShape, map_, 0.0, y_);
     const auto f = [&](const State& y, State& d) { derivatives(omega_star, targets, y, d); };
     // In oscillator time the relaxation needs steps well under 1/(a p^2): scale the step.
     const double stiffness = fastest_scale * (omega0() + a_ * p_sq_);
-    const int n = substeps(in.dt_s, max_step_s_, stiffness);
-    const double h = in.dt_s / n;
-    for (int s = 0; s < n; ++s) {
-      rk4_step(y_, h, f);
-      for (std::size_t i = 0; i < kWheels; ++i) {
+    const auto unwrap = [&] {
+      for (std::size_t i = 0; i < kWheels; ++i)
         phase_[i].update(-std::atan2(y_[kY + i], y_[kX + i]));
-      }
-    }
-    if (!all_finite(y_)) {
-      return msg.fail(WHEG_ERR_INTERNAL, "oscillator state became non-finite");
-    }
+    };
+    if (const int rc = integrate(in.dt_s, stiffness, y_, f, unwrap, msg); rc) return rc;
 
     State d{};
     derivatives(omega_star, targets, y_, d);
@@ -151,28 +122,18 @@ class VanDerPol final : public wheg::plugin::ControllerBase {
       const double r2 = x * x + yy * yy;
       const double phi = phase_[i].value();
       const double phi_dot = r2 > 1e-18 ? -(x * d[kY + i] - yy * d[kX + i]) / r2 : 0.0;
-      const double k = map_.theta_per_phase(i);
-      const double theta = k * phi + y_[kShape.c(i)];
-      const double theta_dot = k * phi_dot + y_[kShape.c_dot(i)];
+      // eq. 11's |x| / (2 p^2), clamped at 1.
       const double raw = std::fabs(x) * shape_scale;
       const double shape = std::fmin(raw, 1.0);
       const double shape_dot = raw < 1.0 ? std::copysign(1.0, x) * d[kX + i] * shape_scale : 0.0;
-      const double amp = y_[kShape.r(i)];
-      const double e = y_[kShape.x(i)] - amp * shape;
-      const double e_dot = y_[kShape.x_dot(i)] - y_[kShape.r_dot(i)] * shape - amp * shape_dot;
-      out.pos_rad[outer_hub(i)] = theta;
-      out.pos_rad[inner_hub(i)] = theta + e;
-      out.vel_rad_s[outer_hub(i)] = theta_dot;
-      out.vel_rad_s[inner_hub(i)] = theta_dot + e_dot;
-      if (out.state_count >= std::size(kStateNames)) {
-        out.state[i] = phi;
-        out.state[4 + i] = phi_dot;
-        out.state[8 + i] = y_[kOmegaState + i];
+      write_wheel(map_, kShape, y_, i, phi, phi_dot, shape, shape_dot, out);
+      write_common_state(out, kStateNames.size(), i, phi, phi_dot, y_[kOmegaState + i]);
+      if (out.state_count >= kStateNames.size()) {
         out.state[12 + i] = x;
         out.state[16 + i] = yy;
       }
     }
-    if (out.state_count >= std::size(kStateNames)) out.state[20] = time_scale(y_, 0);
+    if (out.state_count >= kStateNames.size()) out.state[20] = time_scale(y_, 0);
     return WHEG_OK;
   }
 
@@ -193,20 +154,16 @@ class VanDerPol final : public wheg::plugin::ControllerBase {
       const double s = time_scale(y, i);
       d[kX + i] = s * yy;
       d[kY + i] = s * (a_ * (p_sq_ - x * x) * yy - omega_sq_ * x_a);
-      d[kOmegaState + i] = k_omega_ * (omega_star[i] - y[kOmegaState + i]);
+      d[kOmegaState + i] = common_.k_omega_1_s * (omega_star[i] - y[kOmegaState + i]);
     }
-    shape_derivatives(kShape, gains_, targets, y, d);
+    shape_derivatives(kShape, common_.shape, targets, y, d);
   }
 
-  CommandMap map_;
-  ShapeGains gains_;
-  double k_omega_ = 5.0;
   double k_walk_ = -0.2;
   double p_sq_ = 2.0;
   double a_ = 1.5;
   double omega_sq_ = 5.0;
   bool follow_speed_ = true;
-  double max_step_s_ = 0.01;
   State y_{};
   std::array<PhaseUnwrapper, kWheels> phase_{};
 };

@@ -13,7 +13,7 @@ foreach(case ${broken_cases})
 endforeach()
 
 wheg_test(controllers_tests
-  SOURCES host_test.cpp cpg_test.cpp loop_test.cpp alloc_test.cpp
+  SOURCES host_test.cpp cpg_test.cpp live_params_test.cpp loop_test.cpp alloc_test.cpp
   DEPS wheg::controller_host wheg::controller_api wheg::robot wheg::core)
 target_compile_definitions(controllers_tests PRIVATE WHEG_BROKEN_PLUGIN_DIR="${broken_dir}")
 add_dependencies(controllers_tests ${broken_targets})

@@ -10,11 +10,6 @@ double wrap_sym(double x, double period) {
   return x - period * std::floor(x / period + 0.5);
 }
 
-double wrap_pos(double x, double period) {
-  const double r = x - period * std::floor(x / period);
-  return r >= period ? 0.0 : r;
-}
-
 double uniform01(std::mt19937_64& rng) {
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
 }

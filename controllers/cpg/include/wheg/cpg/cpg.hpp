@@ -1,8 +1,10 @@
 #pragma once
 // Pieces shared by the built-in controller plugins: the fixed-step integrator, the
 // command -> per-wheel targets map (eq. 7 with facts.md 3.7, X and R from the host's
-// kinematics), the critically damped tracking filters of eq. 5, and seeded phases.
-// Everything here is allocation-free and exception-free on the update path.
+// kinematics), the critically damped tracking filters of eq. 5, seeded phases, and the
+// skeleton of a CPG plugin (the parameters and state names all three share, set_params,
+// the per-wheel targets). Everything here is allocation-free and exception-free on the
+// update path.
 
 #include <array>
 #include <cmath>
@@ -31,8 +33,6 @@ constexpr int side(std::size_t wheel) {
 
 // x reduced to [-period/2, period/2).
 double wrap_sym(double x, double period);
-// x reduced to [0, period).
-double wrap_pos(double x, double period);
 
 // The representative of `target` (mod period) nearest to `current`: a new alignment never
 // makes a wheel catch up a whole step.
@@ -213,5 +213,150 @@ class PhaseUnwrapper {
   double unwrapped_ = 0.0;
   double last_wrapped_ = 0.0;
 };
+
+// ---- The skeleton of a CPG plugin ---------------------------------------------------------
+
+// Schema of every CPG: a_r, a_x, a_align, k_omega, then the model's own parameters, then
+// max_step_s. cpg_params builds it; model_param(i) is the index of the model's i-th.
+inline constexpr std::size_t kCommonLeadingParams = 4;
+constexpr std::size_t model_param(std::size_t i) {
+  return kCommonLeadingParams + i;
+}
+
+template <std::size_t N>
+constexpr std::array<wheg_param_spec, N + kCommonLeadingParams + 1> cpg_params(
+    const wheg_param_spec (&model)[N]) {
+  std::array<wheg_param_spec, N + kCommonLeadingParams + 1> all{};
+  all[0] = {"a_r", "1/s", "convergence gain of the extension amplitude r towards R (eq. 5)",
+            20.0,  0.1,   200.0};
+  all[1] = {"a_x", "1/s", "convergence gain of the extension offset x towards X (eq. 5)",
+            20.0,  0.1,   200.0};
+  all[2] = {
+      "a_align", "1/s", "gain of the phase alignment c_i (start-up from the measured hubs, new h)",
+      4.0,       0.1,   200.0};
+  all[3] = {"k_omega", "1/s", "frequency filter gain: omega' = k_omega (omega* - omega)",
+            5.0,       0.1,   100.0};
+  for (std::size_t i = 0; i < N; ++i) all[kCommonLeadingParams + i] = model[i];
+  all[N + kCommonLeadingParams] = {"max_step_s", "s",  "longest integrator substep (RK4)",
+                                   0.01,         1e-4, 0.05};
+  return all;
+}
+
+// State names of every CPG: phase_i_rad, freq_i_rad_s (the phase rate), omega_i_rad_s (the
+// filtered frequency), then the model's own.
+inline constexpr std::size_t kCommonStates = 3 * kWheels;
+
+template <std::size_t N>
+constexpr std::array<const char*, N + kCommonStates> cpg_state_names(
+    const char* const (&model)[N]) {
+  std::array<const char*, N + kCommonStates> all{"phase_0_rad",   "phase_1_rad",   "phase_2_rad",
+                                                 "phase_3_rad",   "freq_0_rad_s",  "freq_1_rad_s",
+                                                 "freq_2_rad_s",  "freq_3_rad_s",  "omega_0_rad_s",
+                                                 "omega_1_rad_s", "omega_2_rad_s", "omega_3_rad_s"};
+  for (std::size_t i = 0; i < N; ++i) all[kCommonStates + i] = model[i];
+  return all;
+}
+
+// The shared parameters, read from a schema made by cpg_params.
+struct CommonParams {
+  ShapeGains shape;
+  double k_omega_1_s = 5.0;
+  double max_step_s = 0.01;
+};
+inline CommonParams common_params(const plugin::Params& p) {
+  return {{p[0], p[1], p[2]}, p[3], p[p.size() - 1]};
+}
+
+// What every CPG plugin holds: the checked robot facts behind the command map and the
+// shared parameters. Derived::apply(Params) reads its own parameters, at construction and
+// on set_params, which changes the values and keeps every state (phases, filters): the next
+// update carries on from the last one.
+template <class Derived>
+class CpgPlugin : public plugin::ControllerBase {
+ public:
+  int set_params(plugin::Params p, plugin::Message&) {
+    common_ = common_params(p);
+    static_cast<Derived*>(this)->apply(p);
+    return WHEG_OK;
+  }
+
+ protected:
+  CpgPlugin(const wheg_robot_facts& robot, plugin::Params p)
+      : map_((check_robot(robot), robot)), common_(common_params(p)) {}
+
+  // reset(): y zeroed, place(phase0) puts the model's oscillators at the phases drawn from
+  // `seed`, the shape filters of `l` start at the measured hubs.
+  template <std::size_t N, class Place>
+  int restart(std::uint64_t seed, const wheg_controller_input& state, const ShapeLayout& l,
+              std::array<double, N>& y, Place&& place) {
+    const auto phase0 = random_phases(seed);
+    y.fill(0.0);
+    place(phase0);
+    shape_reset(l, map_, state, phase0, y);
+    map_.invalidate();
+    return WHEG_OK;
+  }
+
+  // One tick of y' = f(y): RK4 substeps (at most max_step_s, and fine enough for
+  // `rate_bound_rad_s`), then after_substep(); INTERNAL when y is no longer finite.
+  template <std::size_t N, class F, class After>
+  int integrate(double dt_s, double rate_bound_rad_s, std::array<double, N>& y, F&& f,
+                After&& after_substep, plugin::Message& msg) const {
+    const int n = substeps(dt_s, common_.max_step_s, rate_bound_rad_s);
+    const double h = dt_s / n;
+    for (int s = 0; s < n; ++s) {
+      rk4_step(y, h, f);
+      after_substep();
+    }
+    if (!all_finite(y)) return msg.fail(WHEG_ERR_INTERNAL, "oscillator state became non-finite");
+    return WHEG_OK;
+  }
+
+  // omega*_i of every wheel into `omega_star`; returns the fastest of them and of the
+  // filtered frequencies y[omega_base + i] (what the substeps must resolve).
+  template <std::size_t N>
+  double commanded_rates(const std::array<double, N>& y, std::size_t omega_base,
+                         std::array<double, kWheels>& omega_star) const {
+    double fastest = 0.0;
+    for (std::size_t i = 0; i < kWheels; ++i) {
+      omega_star[i] = map_.wheel(i).omega_star_rad_s;
+      fastest = std::fmax(fastest, std::fabs(omega_star[i]));
+      fastest = std::fmax(fastest, std::fabs(y[omega_base + i]));
+    }
+    return fastest;
+  }
+
+  CommandMap map_;
+  CommonParams common_;
+};
+
+// Wheel i's hub targets from its oscillator phase phi and the model's rectified output s in
+// [0, 1] (rates phi_dot, s_dot): theta = (2/N) phi + c, e = x - r s, with r, x, c the shape
+// filters of `l` in y.
+template <std::size_t N>
+void write_wheel(const CommandMap& map, const ShapeLayout& l, const std::array<double, N>& y,
+                 std::size_t i, double phi, double phi_dot, double s, double s_dot,
+                 wheg_controller_output& out) {
+  const double k = map.theta_per_phase(i);
+  const double theta = k * phi + y[l.c(i)];
+  const double theta_dot = k * phi_dot + y[l.c_dot(i)];
+  const double r = y[l.r(i)];
+  const double e = y[l.x(i)] - r * s;
+  const double e_dot = y[l.x_dot(i)] - y[l.r_dot(i)] * s - r * s_dot;
+  out.pos_rad[outer_hub(i)] = theta;
+  out.pos_rad[inner_hub(i)] = theta + e;
+  out.vel_rad_s[outer_hub(i)] = theta_dot;
+  out.vel_rad_s[inner_hub(i)] = theta_dot + e_dot;
+}
+
+// The shared states of wheel i (phase, its rate, the filtered frequency), when the host
+// gave room for all `count` names.
+inline void write_common_state(wheg_controller_output& out, std::size_t count, std::size_t i,
+                               double phi, double phi_dot, double omega) {
+  if (out.state_count < count) return;
+  out.state[i] = phi;
+  out.state[kWheels + i] = phi_dot;
+  out.state[2 * kWheels + i] = omega;
+}
 
 }  // namespace wheg::cpg
