@@ -651,11 +651,9 @@ std::optional<ProtocolError> check_controller_change(const ControllerChange& cha
     if (spec == info->params.end()) {
       return ProtocolError{ErrorCode::unknown_name, "no such parameter of " + target, field};
     }
-    if (!std::isfinite(param.value) || param.value < spec->min || param.value > spec->max) {
-      std::string message =
-          "must be in [" + format_number(spec->min) + ", " + format_number(spec->max) + "]";
-      if (!spec->unit.empty()) message += " " + spec->unit;
-      return ProtocolError{ErrorCode::out_of_range, std::move(message), field};
+    // The one range check (core/controller_params.hpp): the same text as the sessions'.
+    if (const Status in_range = validate_param(*spec, param.value); !in_range) {
+      return ProtocolError{ErrorCode::out_of_range, in_range.error().message, field};
     }
   }
   return std::nullopt;

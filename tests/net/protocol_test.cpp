@@ -313,6 +313,8 @@ TEST(Protocol, ControllerChangesAreCheckedAgainstTheSchema) {
   EXPECT_EQ(range->code, ErrorCode::out_of_range);
   EXPECT_EQ(range->field, "params.k");
   EXPECT_NE(range->message.find("1/s"), std::string::npos);
+  // The same text as the sessions' and the plugin host's: core's validate_param.
+  EXPECT_EQ(range->message, validate_param(list.available[0].params[0], 11.0).error().message);
   change.params = {{"mu", 1.0}};  // a parameter of hopf, not of the running kuramoto
   EXPECT_EQ(check_controller_change(change, list)->field, "params.mu");
   change.name = "hopf";
