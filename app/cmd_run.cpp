@@ -100,6 +100,8 @@ int cmd_run(CommandContext& ctx) {
   }
   engine::PrepareOptions prep;
   prep.asset_dir = ctx.paths.asset_dir;
+  // The pre-check feeds the controller the period the trials run at.
+  prep.control_period_s = engine::RunOptions{}.control_period_s;
   if (*trials > 0) prep.trials = static_cast<int>(*trials);
   if (*seed >= 0) prep.seed = static_cast<std::uint64_t>(*seed);
   if (fidelity_text) {

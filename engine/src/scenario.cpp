@@ -436,6 +436,11 @@ Expected<PreparedScenario> prepare_scenario(const Scenario& scenario, const Prep
 
   // The controller: installed, accepts its parameters, accepts every command.
   if (!factory) return in_file(s, "controller", "no controller factory (internal)");
+  if (!(options.control_period_s > 0.0 && options.control_period_s <= 1.0)) {
+    return in_file(
+        s, "control_period_s",
+        "the control period must be in (0, 1] s, got " + format(options.control_period_s));
+  }
   auto ctl = factory(s.controller, s.params, p.robot);
   if (!ctl) {
     const Error& e = ctl.error();
@@ -456,7 +461,7 @@ Expected<PreparedScenario> prepare_scenario(const Scenario& scenario, const Prep
   }
   HubTargets targets;
   for (std::size_t i = 0; i < s.timeline.size(); ++i) {
-    const ControllerInput input{0.02, s.timeline[i].command, state};
+    const ControllerInput input{options.control_period_s, s.timeline[i].command, state};
     if (auto st = c.update(input, targets); !st) {
       return in_file(s, "timeline[" + std::to_string(i) + "]",
                      "refused by controller " + s.controller + ": " + st.error().describe());

@@ -337,6 +337,76 @@ TEST(ScenarioPrepare, RefusesAParameterOutOfRange) {
   EXPECT_NE(e.message.find("must be in [0.1, 100] 1/s"), std::string::npos) << e.describe();
 }
 
+// A controller that accepts one dt only, or refuses its parameters with a given Error.
+class PickyController final : public Controller {
+ public:
+  explicit PickyController(double dt_s) : dt_s_(dt_s) {}
+  std::string_view name() const override { return "picky"; }
+  Status reset(std::uint64_t, const RobotState&) override { return {}; }
+  Status update(const ControllerInput& input, HubTargets&) override {
+    if (input.dt_s != dt_s_) return Error{"dt " + std::to_string(input.dt_s) + " s refused", "dt"};
+    return {};
+  }
+  std::span<const std::string> state_names() const override { return {}; }
+  std::span<const double> state_values() const override { return {}; }
+
+ private:
+  double dt_s_;
+};
+
+Expected<PreparedScenario> prepare_with(const ControllerFactory& f, double period_s) {
+  auto s = parse_scenario(with_controller("\"picky\"", kStraight), "t");
+  EXPECT_TRUE(s.ok()) << (s.ok() ? "" : s.error().describe());
+  PrepareOptions options;
+  options.asset_dir = kAssets;
+  options.control_period_s = period_s;
+  return prepare_scenario(*s, options, f);
+}
+
+// The pre-check runs the controller at the period the trials will use, not at 50 Hz always.
+TEST(ScenarioPrepare, FeedsTheControllerTheControlPeriod) {
+  for (const double period_s : {0.01, 0.02, 0.005}) {
+    const ControllerFactory f = [period_s](const std::string&, const ControllerParams&,
+                                           const RobotDescription&) {
+      return Expected<std::unique_ptr<Controller>>(std::make_unique<PickyController>(period_s));
+    };
+    auto p = prepare_with(f, period_s);
+    EXPECT_TRUE(p.ok()) << period_s << ": " << (p.ok() ? "" : p.error().describe());
+    // And a controller made for another period is refused at the first command.
+    auto other = prepare_with(f, 2.0 * period_s);
+    ASSERT_FALSE(other.ok());
+    EXPECT_EQ(other.error().field, "t: timeline[0]");
+  }
+  const ControllerFactory any = [](const std::string&, const ControllerParams&,
+                                   const RobotDescription&) {
+    return Expected<std::unique_ptr<Controller>>(std::make_unique<PickyController>(0.0));
+  };
+  EXPECT_EQ(prepare_with(any, 0.0).error().field, "t: control_period_s");
+}
+
+// A factory's refusal is classified by its code, whatever its words.
+TEST(ScenarioPrepare, ClassifiesTheFactorysErrorByCode) {
+  const auto refusing = [](Error e) -> ControllerFactory {
+    return [e](const std::string&, const ControllerParams&, const RobotDescription&) {
+      return Expected<std::unique_ptr<Controller>>(e);
+    };
+  };
+  // The plugin refused a combination of values: no parameter named, no "parameter" said.
+  auto bad = prepare_with(refusing({"gains too high together", "params", "bad_parameter"}), 0.02);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().field, "t: controller.params");
+  EXPECT_EQ(bad.error().message, "gains too high together");
+  auto range = prepare_with(refusing({"must be in [0, 1]", "params.k", "out_of_range"}), 0.02);
+  ASSERT_FALSE(range.ok());
+  EXPECT_EQ(range.error().field, "t: controller.params.k");
+  // Anything else is the controller's, even when its message mentions a parameter.
+  auto other =
+      prepare_with(refusing({"parameter file of the robot unreadable", "x.so", "bad_robot"}), 0.02);
+  ASSERT_FALSE(other.ok());
+  EXPECT_EQ(other.error().field, "t: controller");
+  EXPECT_NE(other.error().message.find("x.so"), std::string::npos) << other.error().describe();
+}
+
 TEST(ScenarioPrepare, RefusesACommandTheControllerRefuses) {
   // Van der Pol drives straight lines only.
   const Error e = prepare_error(with_controller(

@@ -97,13 +97,18 @@ struct PrepareOptions {
   std::optional<int> trials;          // overrides every scenario's
   std::optional<std::uint64_t> seed;  // overrides every scenario's
   std::optional<Fidelity> fidelity;   // overrides every scenario's
+  // The control period the trials will run at (RunOptions::control_period_s): the
+  // pre-check feeds the controller this dt.
+  double control_period_s = 0.02;
 };
 
 // Resolves the robot and the scene (names in asset_dir, or paths relative to the scenario's
 // folder), checks every timeline height (and the start height) against the robot's height
 // range, creates the controller once with its parameters and feeds it every command of the
-// timeline (so that an uninstalled controller, a bad parameter or a command it refuses is
-// caught now). Errors carry the scenario file in the field: "<file>: timeline[1].h_m".
+// timeline at options.control_period_s (so that an uninstalled controller, a bad parameter
+// or a command it refuses is caught now). Errors carry the scenario file in the field:
+// "<file>: timeline[1].h_m"; a parameter the factory refuses (Error::code "unknown_name",
+// "out_of_range" or "bad_parameter") is "<file>: controller.params[.<name>]".
 Expected<PreparedScenario> prepare_scenario(const Scenario& scenario, const PrepareOptions& options,
                                             const ControllerFactory& factory);
 
