@@ -65,12 +65,35 @@ async function refreshScene() {
   selectCurrentScene();
 }
 
-async function refreshControllers() {
-  const list = await conn.request('get', { what: 'controllers' });
+// The controller panel from a controller list: `get controllers`, or the reply to a
+// `controller` request, which is the same list (docs/api.md).
+function showControllers(list) {
   page.controllers = list;
   const select = $('controller-select');
   select.replaceChildren(...list.available.map((c) => new Option(c.name, c.name, false, c.name === list.current)));
   buildControllerForm(list.current);
+}
+
+// Fetches the list for a change made elsewhere (a `controller` event). One fetch at a time:
+// asked again while one is on its way, it fetches once more after it, never more.
+let controllersFetch = null;
+let controllersStale = false;
+function refreshControllers() {
+  if (controllersFetch) {
+    controllersStale = true;
+    return controllersFetch;
+  }
+  controllersFetch = (async () => {
+    try {
+      do {
+        controllersStale = false;
+        showControllers(await conn.request('get', { what: 'controllers' }));
+      } while (controllersStale);
+    } finally {
+      controllersFetch = null;
+    }
+  })();
+  return controllersFetch;
 }
 
 function buildControllerForm(name) {
@@ -187,11 +210,15 @@ conn.onStream('controller', (c) => {
 conn.onStream('event', (e) => {
   if (e.kind === 'control') takeControlIfFree(e);
   if (e.kind === 'fault') showError({ code: 'fault', message: `${e.source}: ${e.message}` });
+  // Whoever changed it (this page too: the event may come before or after the reply), the
+  // list is fetched once for the change.
   if (e.kind === 'controller') refreshControllers().catch(showError);
 });
 
+// Control events say what happened in `code` ("control_released", "control_taken"); the
+// message is for people and its words may change.
 function takeControlIfFree(event) {
-  if (/released|free/.test(event.message) && page.holder !== 'this page') takeControl();
+  if (event.code === 'control_released' && page.holder !== 'this page') takeControl();
 }
 
 // Teleoperation.
@@ -217,14 +244,15 @@ $('follow').addEventListener('change', (e) => { view.follow = e.target.checked; 
 
 // Controller panel.
 $('controller-select').addEventListener('change', (e) => buildControllerForm(e.target.value));
+// One `controller` request per change: params alone to tune the running controller (the
+// server keeps its oscillators going), name and params to switch. Its reply is the new list.
 $('controller-apply').addEventListener('click', async () => {
   const name = $('controller-select').value;
   const params = {};
   for (const input of $('controller-form').querySelectorAll('input')) params[input.name] = Number(input.value);
   try {
     const change = name === page.controllers?.current ? { params } : { name, params };
-    await conn.request('controller', change);
-    await refreshControllers();
+    showControllers(await conn.request('controller', change));
   } catch (error) {
     showError(error);
   }

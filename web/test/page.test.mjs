@@ -17,6 +17,19 @@ let server;
 let port;
 let browser;
 let page;
+// What the page sent over its websockets, parsed, in order (every connection it opened).
+const sent = [];
+
+// Records what `p` sends over its websockets into `into`.
+function recordSent(p, into) {
+  p.on('websocket', (ws) => ws.on('framesent', (frame) => {
+    try {
+      into.push(JSON.parse(frame.payload));
+    } catch {
+      into.push({ op: '(not JSON)' });
+    }
+  }));
+}
 
 const serve = (fixedPort = 0) => startServer({ port: fixedPort, data: path.join(artifacts, 'data') });
 
@@ -32,6 +45,7 @@ before(async () => {
   ({ child: server, port } = await serve());
   browser = await chromium.launch(chromiumOptions);
   page = await browser.newPage({ viewport: { width: 1400, height: 850 }, acceptDownloads: true });
+  recordSent(page, sent);
   await page.goto(`http://127.0.0.1:${port}/`);
 });
 
@@ -132,6 +146,66 @@ test('switching controller and editing a parameter reach the server', async () =
   await page.click('#controller-apply');
   await until(async () => (await api.request('get', { what: 'controllers' })).result.values.mu === 1.5, 5000, 'mu = 1.5');
   await api.close();
+});
+
+test('a parameter change is one controller request, params only, and at most one fetch of the list', async () => {
+  const api = await apiClient();
+  const before = (await api.request('get', { what: 'controllers' })).result;
+  const hopf = before.available.find((c) => c.name === 'hopf');
+  const mu = hopf.params.find((p) => p.name === 'mu');
+  if (before.current !== 'hopf') {
+    await page.selectOption('#controller-select', 'hopf');
+    await page.click('#controller-apply');
+    await until(async () => (await api.request('get', { what: 'controllers' })).result.current === 'hopf', 5000, 'hopf');
+  }
+  await page.waitForSelector('#controller-form input[name=mu]');
+  const current = (await api.request('get', { what: 'controllers' })).result.values.mu;
+  const target = Math.abs(current - 1.75) > 1e-9 ? 1.75 : 2.0;
+  assert.ok(target > mu.min && target < mu.max);
+  const mark = sent.length;
+  await page.fill('#controller-form input[name=mu]', String(target));
+  await page.click('#controller-apply');
+  await until(async () => (await api.request('get', { what: 'controllers' })).result.values.mu === target, 5000, `mu = ${target}`);
+  // The page shows the new value, and whatever the server's event asks of it is done.
+  await page.waitForFunction((v) => window.wheg.page.controllers?.values.mu === v, target, { timeout: 5000 });
+  await new Promise((r) => setTimeout(r, 500));
+  const frames = sent.slice(mark);
+  const changes = frames.filter((m) => m.op === 'controller');
+  assert.equal(changes.length, 1, JSON.stringify(changes));
+  assert.deepEqual(Object.keys(changes[0]).sort(), ['id', 'op', 'params'], 'params only, no name');
+  assert.equal(changes[0].params.mu, target);
+  const fetches = frames.filter((m) => m.op === 'get' && m.what === 'controllers');
+  // The reply carries the list; the server's `controller` event is worth one fetch (a change
+  // made elsewhere looks the same), and a server that sends none for a tuning needs none.
+  assert.ok(fetches.length <= 1, `${fetches.length} fetches of the controller list`);
+  assert.equal(Number(await page.inputValue('#controller-form input[name=mu]')), target);
+  await api.close();
+});
+
+// A second page watches while the first holds control; it takes control when a control
+// event's code says that control was released, never on the message's words alone.
+test('a page takes control when a control event says it was released', async () => {
+  const other = await browser.newPage({ viewport: { width: 800, height: 600 } });
+  const otherSent = [];
+  recordSent(other, otherSent);
+  await other.goto(`http://127.0.0.1:${port}/`);
+  await other.waitForFunction(() => window.wheg?.page.holder && window.wheg.page.holder !== '-', null, { timeout: 10000 });
+  assert.notEqual(await other.textContent('#control-holder'), 'this page');
+  const hellos = () => otherSent.filter((m) => m.op === 'hello' && m.control === true).length;
+  const hellos0 = hellos();
+  const inject = (event) => other.evaluate((e) => window.wheg.conn.receive(JSON.stringify(e)), event);
+  await inject({ op: 'event', seq: 1e6, t: 0, kind: 'control', source: 'net', code: 'control_taken', message: 'someone released the brakes' });
+  await new Promise((r) => setTimeout(r, 300));
+  assert.equal(hellos(), hellos0, 'control_taken does not make the page ask for control');
+  // The first page gives control back; the second takes it.
+  await page.evaluate(() => window.wheg.conn.request('hello', { control: false }));
+  await inject({ op: 'event', seq: 1e6 + 1, t: 0, kind: 'control', source: 'net', code: 'control_released', message: 'page released control' });
+  await other.waitForFunction(() => document.getElementById('control-holder').textContent === 'this page', null, { timeout: 5000 });
+  await other.close();
+  // Back to the first page for the tests that follow.
+  await page.click('#take-control');
+  await until(async () => (await page.evaluate(() => window.wheg.conn.request('hello', { control: true }).catch(() => ({})))).control, 5000, 'the first page to hold control again');
+  assert.equal(await page.textContent('#control-holder'), 'this page');
 });
 
 test('record start and stop offer the finished recording as a CSV download', async () => {
