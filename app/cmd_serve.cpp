@@ -43,12 +43,7 @@ ControllerCatalog make_catalog(std::shared_ptr<const controllers::Registry> regi
                                const RobotDescription& robot) {
   ControllerCatalog catalog;
   for (const auto& plugin : registry->plugins()) {
-    ControllerInfo info{plugin.name, plugin.description, {}};
-    for (const auto& p : plugin.params) {
-      info.params.push_back(
-          {p.name, p.unit, p.description, p.default_value, p.min_value, p.max_value});
-    }
-    catalog.available.push_back(std::move(info));
+    catalog.available.push_back(static_cast<const ControllerInfo&>(plugin));
   }
   catalog.create = [registry, robot](const std::string& name, const ControllerParams& params) {
     return registry->create(name, robot, params);
@@ -60,7 +55,7 @@ ControllerCatalog make_catalog(std::shared_ptr<const controllers::Registry> regi
 struct Common {
   RobotDescription robot;
   std::string controller;
-  controllers::ParamValues params;
+  ControllerParams params;
   std::uint64_t seed = 1;
   net::ServerConfig server;
   std::shared_ptr<const controllers::Registry> registry;
