@@ -19,37 +19,37 @@ SessionRunner::SessionRunner(SessionRunnerConfig config, ControllerCatalog catal
       catalog_(std::move(catalog)),
       backend_(std::move(backend)),
       policy_(backend_->policy()),
-      mailbox_(config_.initial_command),
-      recording_(config_.data_dir),
-      seed_(config_.seed),
-      rate_(policy_.real_time_only ? 1.0 : config_.rate),
-      controller_name_(config_.controller),
-      controller_params_(config_.params) {
-  install_controller(std::move(controller), config_.controller, config_.params);
-  loop_ = std::make_unique<ControlLoop>(backend_->backend(), *controller_, config_.period_s);
+      mailbox_(settings_.initial_command),
+      recording_(settings_.data_dir),
+      seed_(settings_.seed),
+      rate_(policy_.real_time_only ? 1.0 : settings_.rate),
+      controller_name_(settings_.controller),
+      controller_params_(settings_.params) {
+  install_controller(std::move(controller), settings_.controller, settings_.params);
+  loop_ = std::make_unique<ControlLoop>(backend_->backend(), *controller_, settings_.period_s);
   backend_->attach(*this);
 }
 
 Expected<std::unique_ptr<SessionRunner>> SessionRunner::create(
     SessionRunnerConfig config, ControllerCatalog catalog,
     std::unique_ptr<SessionBackend> backend) {
-  if (!(config.period_s > 0.0 && config.period_s <= 1.0)) {
+  if (!(config.settings.period_s > 0.0 && config.settings.period_s <= 1.0)) {
     return Error{"must be in (0, 1] s", "period_s", "out_of_range"};
   }
-  if (!(config.rate >= 0.0 && config.rate <= 1000.0)) {
+  if (!(config.settings.rate >= 0.0 && config.settings.rate <= 1000.0)) {
     return Error{"must be in [0, 1000] (0 = as fast as possible)", "rate", "out_of_range"};
   }
   if (!catalog.create) return Error{"no controller factory", "controller"};
   if (!backend) return Error{"no backend", "backend"};
   const ControllerInfo* info = nullptr;
   for (const auto& c : catalog.available) {
-    if (c.name == config.controller) info = &c;
+    if (c.name == config.settings.controller) info = &c;
   }
   if (info == nullptr) {
     return Error{"no controller of that name is installed", "controller", "unknown_name"};
   }
-  if (auto s = validate_params(*info, config.params); !s) return s.error();
-  auto controller = catalog.create(config.controller, config.params);
+  if (auto s = validate_params(*info, config.settings.params); !s) return s.error();
+  auto controller = catalog.create(config.settings.controller, config.settings.params);
   if (!controller) return controller.error();
   return std::unique_ptr<SessionRunner>(new SessionRunner(
       std::move(config), std::move(catalog), std::move(backend), std::move(controller).value()));
@@ -149,7 +149,7 @@ void SessionRunner::tick_once() {
   }
   if (loop_->faulted()) {
     RobotState observed = idle_state_.value_or(loop_->last().state);
-    if (backend_->idle(config_.period_s, observed)) {
+    if (backend_->idle(settings_.period_s, observed)) {
       idle_state_ = observed;
       ++idle_ticks_;
     }
@@ -210,7 +210,7 @@ void SessionRunner::run() {
       // those gaps are asked for, not jitter.
       tick_timing_.restart();
     } else {
-      tick_timing_.tick(Clock::now(), rate > 0.0 ? config_.period_s / rate : 0.0);
+      tick_timing_.tick(Clock::now(), rate > 0.0 ? settings_.period_s / rate : 0.0);
     }
     bool waited = false;
     if (!paused || stepping) {
@@ -230,7 +230,7 @@ void SessionRunner::run() {
     const double window_s = std::chrono::duration<double>(now - window_start).count();
     if (window_s >= 0.5) {
       std::lock_guard lock(mutex_);
-      rtf_ = static_cast<double>(window_ticks) * config_.period_s / window_s;
+      rtf_ = static_cast<double>(window_ticks) * settings_.period_s / window_s;
       window_start = now;
       window_ticks = 0;
     }
@@ -245,7 +245,7 @@ void SessionRunner::run() {
       next = now;  // the backend's advance() (or idle()) waited for the period
     } else if (rate_ > 0.0 && steps_left_ == 0) {
       next += std::chrono::duration_cast<Clock::duration>(
-          std::chrono::duration<double>(config_.period_s / rate_));
+          std::chrono::duration<double>(settings_.period_s / rate_));
       // Fell far behind (a slow step, a debugger): catch up from now, do not spiral.
       if (next < now - std::chrono::milliseconds(200)) next = now;
       wake_.wait_until(lock, next, [this] { return stopping_ || tasks_.pending(); });
@@ -309,7 +309,7 @@ SessionStatus SessionRunner::status_locked() const {
     s.t_s = snap->state.t_s;
     s.seq = snap->seq;
   }
-  s.period_s = config_.period_s;
+  s.period_s = settings_.period_s;
   s.paused = paused_;
   s.rate = rate_;
   s.real_time_factor = rtf_;

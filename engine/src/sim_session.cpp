@@ -1,21 +1,16 @@
 // The simulation's SessionBackend: what reset, pause and scene changes mean for a
 // simulated world (the SessionRunner in core does the rest).
 
-#include <cmath>
 #include <mutex>
 
+#include <wheg/core/rotation.hpp>
 #include <wheg/engine/scene_document.hpp>
 #include <wheg/engine/sim_backend.hpp>
 #include <wheg/engine/sim_session.hpp>
-#include <wheg/robot/height_extension.hpp>
-#include <wheg/robot/robot_json.hpp>
+#include <wheg/robot/session_config.hpp>
 
 namespace wheg::engine {
 namespace {
-
-double yaw_of(const std::array<double, 4>& q) {
-  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
-}
 
 // The engine's obstacle for a run-time spawn request of the protocol.
 engine::ObstacleSpec obstacle_from_request(const wheg::ObstacleSpec& request, std::string id) {
@@ -101,7 +96,7 @@ class SimSessionBackend final : public SessionBackend, public SimulationControl 
   }
 
   Status reset(std::uint64_t seed) override {
-    config_.seed = seed;
+    config_.session.seed = seed;
     return rebuild(scene_, std::nullopt);
   }
 
@@ -164,7 +159,7 @@ class SimSessionBackend final : public SessionBackend, public SimulationControl 
     const auto& st = last.state;
     RobotStart start = scene.start;
     start.position_m = {st.body_pose.p_world_body_m[0], st.body_pose.p_world_body_m[1]};
-    start.yaw_rad = yaw_of(st.body_pose.q_world_body);
+    start.yaw_rad = math::yaw_rad(st.body_pose.q_world_body);
     if (last.command.mode == WheelMode::legged) start.height_m = last.command.h_m;
     for (std::size_t w = 0; w < kWheelCount; ++w) {
       start.outer_hub_rad[w] = st.hubs[outer_hub(w)].pos_rad;
@@ -178,7 +173,7 @@ class SimSessionBackend final : public SessionBackend, public SimulationControl 
     SimOptions options;
     options.world.fidelity =
         config_.fidelity.value_or(scene.fidelity.value_or(Fidelity::articulated));
-    options.world.seed = config_.seed;
+    options.world.seed = config_.session.seed;
     options.world.start = std::move(start);
     options.record_poses = false;
     auto sim = std::make_unique<SimBackend>(config_.robot, scene, options);
@@ -217,19 +212,7 @@ class SimSessionBackend final : public SessionBackend, public SimulationControl 
 
 Expected<std::unique_ptr<SessionRunner>> make_sim_session(SimSessionConfig config,
                                                           ControllerCatalog catalog) {
-  SessionRunnerConfig runner;
-  runner.robot_name = config.robot.name;
-  const kin::HeightRange range = kin::height_range(config.robot);
-  runner.limits.h_min_m = range.min_m;
-  runner.limits.h_max_m = range.max_m;
-  runner.robot_json = robot_to_json(config.robot).dump();
-  runner.data_dir = config.data_dir;
-  runner.controller = config.controller;
-  runner.params = config.params;
-  runner.period_s = config.period_s;
-  runner.rate = config.rate;
-  runner.seed = config.seed;
-  runner.initial_command = config.initial_command;
+  SessionRunnerConfig runner = session_runner_config(config.robot, config.session);
   auto backend = std::make_unique<SimSessionBackend>(std::move(config));
   if (auto s = backend->build_first(); !s) return s.error();
   return SessionRunner::create(std::move(runner), std::move(catalog), std::move(backend));

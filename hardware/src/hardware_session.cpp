@@ -4,8 +4,7 @@
 #include <wheg/hardware/hardware_session.hpp>
 #include <wheg/hardware/realtime.hpp>
 #include <wheg/hardware/robot_parts.hpp>
-#include <wheg/robot/height_extension.hpp>
-#include <wheg/robot/robot_json.hpp>
+#include <wheg/robot/session_config.hpp>
 
 namespace wheg::hardware {
 namespace {
@@ -85,21 +84,10 @@ class HardwareSessionBackend final : public SessionBackend {
 Expected<std::unique_ptr<SessionRunner>> make_hardware_session(HardwareSessionConfig config,
                                                                ControllerCatalog catalog,
                                                                CanBus& bus, Clock& clock) {
-  if (!(config.period_s > 0.0)) return Error{"must be > 0", "period_s", "out_of_range"};
   auto parts = RobotParts::build(config.robot);
   if (!parts) return parts.error();
-  SessionRunnerConfig runner;
-  runner.robot_name = config.robot.name;
-  const kin::HeightRange range = kin::height_range(config.robot);
-  runner.limits.h_min_m = range.min_m;
-  runner.limits.h_max_m = range.max_m;
-  runner.robot_json = robot_to_json(config.robot).dump();
-  runner.data_dir = config.data_dir;
-  runner.controller = config.controller;
-  runner.params = config.params;
-  runner.period_s = config.period_s;
-  runner.seed = config.seed;
-  runner.initial_command = config.initial_command;
+  config.session.rate = 1.0;
+  SessionRunnerConfig runner = session_runner_config(config.robot, config.session);
   auto backend = std::make_unique<HardwareSessionBackend>(std::move(config),
                                                           std::move(parts).value(), bus, clock);
   if (auto s = backend->configure(); !s) return s.error();

@@ -11,10 +11,15 @@
 
 #include <wheg/core/session_runner.hpp>
 
+#include "session_test_support.hpp"
+
 namespace wheg {
 namespace {
 
 using namespace std::chrono_literals;
+using test::action;
+using test::eventually;
+using test::has_event;
 
 // Hubs that are where they were told to be; advance() moves time. A fault can be injected.
 class FollowBackend final : public Backend {
@@ -129,9 +134,9 @@ struct Made {
 Made make(SessionPolicy policy = {}, double rate = 0.0) {
   SessionRunnerConfig config;
   config.robot_name = "test";
-  config.controller = "count";
-  config.rate = rate;
-  config.data_dir = std::filesystem::temp_directory_path();
+  config.settings.controller = "count";
+  config.settings.rate = rate;
+  config.settings.data_dir = std::filesystem::temp_directory_path();
   auto backend = std::make_unique<TestBackend>(std::move(policy));
   TestBackend* raw = backend.get();
   auto s = SessionRunner::create(config, catalog(), std::move(backend));
@@ -139,39 +144,19 @@ Made make(SessionPolicy policy = {}, double rate = 0.0) {
   return {std::move(s).value(), raw};
 }
 
-bool eventually(const std::function<bool()>& done) {
-  for (int i = 0; i < 600 && !done(); ++i) std::this_thread::sleep_for(5ms);
-  return done();
-}
-
-SimAction action(SimActionKind kind, std::uint32_t steps = 1, double rate = 1.0) {
-  SimAction a;
-  a.kind = kind;
-  a.steps = steps;
-  a.rate = rate;
-  return a;
-}
-
-bool has_event(const Session& s, std::string_view code) {
-  for (const auto& e : s.events_after(0, 1000).events) {
-    if (e.code == code) return true;
-  }
-  return false;
-}
-
 TEST(SessionRunner, RefusesABadConfigurationNamingTheField) {
   SessionRunnerConfig config;
-  config.controller = "nope";
+  config.settings.controller = "nope";
   auto a = SessionRunner::create(config, catalog(), std::make_unique<TestBackend>(SessionPolicy{}));
   ASSERT_FALSE(a);
   EXPECT_EQ(a.error().field, "controller");
-  config.controller = "count";
-  config.params = {{"gain", 11.0}};
+  config.settings.controller = "count";
+  config.settings.params = {{"gain", 11.0}};
   auto b = SessionRunner::create(config, catalog(), std::make_unique<TestBackend>(SessionPolicy{}));
   ASSERT_FALSE(b);
   EXPECT_EQ(b.error().field, "params.gain");
-  config.params = {};
-  config.period_s = 0.0;
+  config.settings.params = {};
+  config.settings.period_s = 0.0;
   auto c = SessionRunner::create(config, catalog(), std::make_unique<TestBackend>(SessionPolicy{}));
   ASSERT_FALSE(c);
   EXPECT_EQ(c.error().field, "period_s");

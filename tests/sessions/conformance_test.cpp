@@ -20,10 +20,15 @@
 #include <wheg/hardware/slcan.hpp>
 #include <wheg/robot/robot_description.hpp>
 
+#include "../core/session_test_support.hpp"
+
 namespace wheg {
 namespace {
 
 using namespace std::chrono_literals;
+using test::action;
+using test::eventually;
+using test::has_event;
 
 // Turns every hub at `rate_rad_s` from where it was at reset; its state is the time since
 // reset, so a reset shows as a drop to zero.
@@ -103,10 +108,10 @@ struct SimRig final : Rig {
     config.robot = robot();
     config.scene.name = "flat";
     config.asset_dir = WHEG_ASSET_DIR;
-    config.data_dir = data_dir("sim");
-    config.controller = "ramp";
+    config.session.data_dir = data_dir("sim");
+    config.session.controller = "ramp";
     config.fidelity = engine::Fidelity::reduced;
-    config.initial_command.h_m = 0.10;
+    config.session.initial_command.h_m = 0.10;
     auto s = engine::make_sim_session(std::move(config), ramp_catalog());
     if (!s) throw std::runtime_error(s.error().describe());
     session = std::move(s).value();
@@ -131,9 +136,9 @@ struct RobotRig final : Rig {
     hardware::HardwareSessionConfig config;
     config.robot = robot();
     config.bus_name = host->describe();
-    config.data_dir = data_dir("robot");
-    config.controller = "ramp";
-    config.initial_command.h_m = 0.10;
+    config.session.data_dir = data_dir("robot");
+    config.session.controller = "ramp";
+    config.session.initial_command.h_m = 0.10;
     auto s = hardware::make_hardware_session(std::move(config), ramp_catalog(), *host, clock);
     if (!s) throw std::runtime_error(s.error().describe());
     session = std::move(s).value();
@@ -148,31 +153,6 @@ struct RobotRig final : Rig {
   std::unique_ptr<hardware::EmulatorRunner> emulator;
   std::unique_ptr<hardware::SlcanBus> host;
 };
-
-// Waits up to `timeout` for `done`, polling.
-bool eventually(const std::function<bool()>& done, std::chrono::milliseconds timeout = 3s) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < until) {
-    if (done()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return done();
-}
-
-SimAction action(SimActionKind kind, std::uint32_t steps = 1, double rate = 1.0) {
-  SimAction a;
-  a.kind = kind;
-  a.steps = steps;
-  a.rate = rate;
-  return a;
-}
-
-bool has_event(const Session& s, std::string_view code) {
-  for (const auto& e : s.events_after(0, 1000).events) {
-    if (e.code == code) return true;
-  }
-  return false;
-}
 
 double state_value(const Snapshot& snap, std::size_t i) {
   return snap.controller_state_values.at(i);

@@ -120,17 +120,23 @@ class SessionBackend {
   virtual SimulationControl* simulation() { return nullptr; }
 };
 
-struct SessionRunnerConfig {
-  std::string robot_name;
-  DriveLimits limits;
-  std::string robot_json;          // the description in use, as JSON
-  std::filesystem::path data_dir;  // recordings
+// What every session is told, simulated or real.
+struct SessionSettings {
+  std::filesystem::path data_dir = "wheg-data";  // recordings
   std::string controller = "kuramoto";
   ControllerParams params;
   double period_s = 0.02;  // control period (the paper's 50 Hz)
   double rate = 1.0;       // 1 real time, 0 as fast as possible (simulation only)
   std::uint64_t seed = 1;
-  DriveCommand initial_command{};
+  DriveCommand initial_command{};  // v = w = 0
+};
+
+struct SessionRunnerConfig {
+  SessionSettings settings;
+  // What the robot description says (robot/session_config.hpp fills these).
+  std::string robot_name;
+  DriveLimits limits;
+  std::string robot_json;  // the description in use, as JSON
 };
 
 class SessionRunner final : public Session, private SessionHost {
@@ -186,6 +192,7 @@ class SessionRunner final : public Session, private SessionHost {
   SessionStatus status_locked() const;
 
   const SessionRunnerConfig config_;
+  const SessionSettings& settings_ = config_.settings;
   const ControllerCatalog catalog_;
   std::unique_ptr<SessionBackend> backend_;
   const SessionPolicy policy_;

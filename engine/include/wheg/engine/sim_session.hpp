@@ -20,15 +20,9 @@ namespace wheg::engine {
 struct SimSessionConfig {
   RobotDescription robot;
   Scene scene;
-  std::filesystem::path asset_dir;  // scenes by name
-  std::filesystem::path data_dir;   // recordings
-  std::string controller = "kuramoto";
-  ControllerParams params;
+  std::filesystem::path asset_dir;   // scenes by name
   std::optional<Fidelity> fidelity;  // overrides the scene's preference
-  double period_s = 0.02;            // control period (the paper's 50 Hz)
-  double rate = 1.0;                 // 1 real time, 0 as fast as possible
-  std::uint64_t seed = 1;
-  DriveCommand initial_command{};  // v = w = 0
+  SessionSettings session;           // controller, period, rate, seed, recordings
 };
 
 // Builds the world and the controller; the loop starts with start().

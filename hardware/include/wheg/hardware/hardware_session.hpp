@@ -31,14 +31,9 @@ namespace wheg::hardware {
 struct HardwareSessionConfig {
   RobotDescription robot;
   std::string bus_name;  // "slcan:/dev/ttyACM0": shown as the session's scene
-  std::filesystem::path data_dir = "wheg-data";  // recordings
-  std::string controller = "kuramoto";
-  ControllerParams params;
-  double period_s = 0.02;  // the paper's 50 Hz
-  std::uint64_t seed = 1;
-  DriveCommand initial_command{};
   HardwareConfig hardware{};
   int realtime_priority = 0;  // SCHED_FIFO priority of the loop thread; 0: normal
+  SessionSettings session;    // controller, period, seed, recordings (rate is always 1)
 };
 
 // `bus` and `clock` must outlive the session. Builds the controller and configures the
