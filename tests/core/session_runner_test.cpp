@@ -53,34 +53,6 @@ class FollowBackend final : public Backend {
   std::array<double, kHubCount> pos_{};
 };
 
-class CountingController final : public Controller {
- public:
-  explicit CountingController(double gain) : gain_(gain) {}
-  std::string_view name() const override { return "count"; }
-  Status reset(std::uint64_t, const RobotState&) override {
-    values_ = {0.0, gain_};
-    return {};
-  }
-  Status update(const ControllerInput& input, HubTargets& targets) override {
-    values_[0] += 1.0;
-    for (auto& p : targets.pos_rad) p = gain_ * values_[0];
-    if (input.command.v_m_s > 0.9) return Error{"too fast", "v"};
-    return {};
-  }
-  Status set_params(const ControllerParams& params) override {
-    gain_ = params.at("gain");
-    values_[1] = gain_;
-    return {};
-  }
-  std::span<const std::string> state_names() const override { return names_; }
-  std::span<const double> state_values() const override { return values_; }
-
- private:
-  double gain_;
-  std::array<double, 2> values_{};
-  std::array<std::string, 2> names_{"ticks", "gain"};
-};
-
 class TestBackend final : public SessionBackend {
  public:
   explicit TestBackend(SessionPolicy policy) : policy_(std::move(policy)) {}
@@ -114,18 +86,6 @@ class TestBackend final : public SessionBackend {
   std::string reason_;
 };
 
-ControllerCatalog catalog() {
-  ControllerCatalog c;
-  c.available = {{"count", "", {{"gain", "1", "", 1.0, 0.0, 10.0}}},
-                 {"other", "", {{"gain", "1", "", 2.0, 0.0, 10.0}}}};
-  c.create = [](const std::string& name, const ControllerParams& p) {
-    const auto it = p.find("gain");
-    const double gain = it != p.end() ? it->second : (name == "count" ? 1.0 : 2.0);
-    return Expected<std::unique_ptr<Controller>>(std::make_unique<CountingController>(gain));
-  };
-  return c;
-}
-
 struct Made {
   std::unique_ptr<SessionRunner> session;
   TestBackend* backend = nullptr;
@@ -134,12 +94,12 @@ struct Made {
 Made make(SessionPolicy policy = {}, double rate = 0.0) {
   SessionRunnerConfig config;
   config.robot_name = "test";
-  config.settings.controller = "count";
+  config.settings.controller = "ramp";
   config.settings.rate = rate;
   config.settings.data_dir = std::filesystem::temp_directory_path();
   auto backend = std::make_unique<TestBackend>(std::move(policy));
   TestBackend* raw = backend.get();
-  auto s = SessionRunner::create(config, catalog(), std::move(backend));
+  auto s = SessionRunner::create(config, test::ramp_catalog(), std::move(backend));
   EXPECT_TRUE(s) << (s ? "" : s.error().describe());
   return {std::move(s).value(), raw};
 }
@@ -147,17 +107,20 @@ Made make(SessionPolicy policy = {}, double rate = 0.0) {
 TEST(SessionRunner, RefusesABadConfigurationNamingTheField) {
   SessionRunnerConfig config;
   config.settings.controller = "nope";
-  auto a = SessionRunner::create(config, catalog(), std::make_unique<TestBackend>(SessionPolicy{}));
+  auto a = SessionRunner::create(config, test::ramp_catalog(),
+                                 std::make_unique<TestBackend>(SessionPolicy{}));
   ASSERT_FALSE(a);
   EXPECT_EQ(a.error().field, "controller");
-  config.settings.controller = "count";
-  config.settings.params = {{"gain", 11.0}};
-  auto b = SessionRunner::create(config, catalog(), std::make_unique<TestBackend>(SessionPolicy{}));
+  config.settings.controller = "ramp";
+  config.settings.params = {{"rate_rad_s", 11.0}};
+  auto b = SessionRunner::create(config, test::ramp_catalog(),
+                                 std::make_unique<TestBackend>(SessionPolicy{}));
   ASSERT_FALSE(b);
-  EXPECT_EQ(b.error().field, "params.gain");
+  EXPECT_EQ(b.error().field, "params.rate_rad_s");
   config.settings.params = {};
   config.settings.period_s = 0.0;
-  auto c = SessionRunner::create(config, catalog(), std::make_unique<TestBackend>(SessionPolicy{}));
+  auto c = SessionRunner::create(config, test::ramp_catalog(),
+                                 std::make_unique<TestBackend>(SessionPolicy{}));
   ASSERT_FALSE(c);
   EXPECT_EQ(c.error().field, "period_s");
 }
@@ -174,7 +137,7 @@ TEST(SessionRunner, TickNumberAndCommandCarryOnAcrossSwitchesAndResets) {
   ASSERT_TRUE(eventually([&] { return m.session->latest()->command.v_m_s == 0.3; }));
   std::uint64_t seq = m.session->latest()->seq;
   ControllerChange change;
-  change.name = "other";
+  change.name = "ramp_v1";
   ASSERT_TRUE(m.session->change_controller(change));
   EXPECT_GE(m.session->latest()->seq, seq);
   EXPECT_EQ(m.session->latest()->command.h_m, 0.11);
@@ -187,18 +150,18 @@ TEST(SessionRunner, TickNumberAndCommandCarryOnAcrossSwitchesAndResets) {
 TEST(SessionRunner, SetParamsKeepsStateAndOneCheckRefusesBadValues) {
   auto m = make();
   ASSERT_TRUE(m.session->start());
-  ASSERT_TRUE(eventually([&] { return m.session->latest()->controller_state_values[0] > 20; }));
+  ASSERT_TRUE(eventually([&] { return m.session->latest()->controller_state_values[0] > 0.4; }));
   ControllerChange change;
-  change.params = {{"gain", 3.0}};
+  change.params = {{"rate_rad_s", 1.5}};
   ASSERT_TRUE(m.session->change_controller(change));
-  EXPECT_GT(m.session->latest()->controller_state_values[0], 20) << "state lost";
+  EXPECT_GT(m.session->latest()->controller_state_values[0], 0.4) << "state lost";
   EXPECT_TRUE(has_event(*m.session, "params_changed"));
-  change.params = {{"gain", -1.0}};
+  change.params = {{"rate_rad_s", -1.0}};
   auto bad = m.session->change_controller(change);
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().code, "out_of_range");
-  EXPECT_EQ(bad.error().message, "must be in [0, 10]");
-  EXPECT_EQ(m.session->controllers().values[0].value, 3.0);
+  EXPECT_EQ(bad.error().message, "must be in [0, 2] rad/s");
+  EXPECT_EQ(m.session->controllers().values[0].value, 1.5);
 }
 
 TEST(SessionRunner, ControllerFaultStopsTheBackendOnceAndReportsOnce) {
@@ -218,7 +181,7 @@ TEST(SessionRunner, ControllerFaultStopsTheBackendOnceAndReportsOnce) {
   EXPECT_GE(m.backend->robot.stops.load(), 1);
   // The simulation's policy: a new controller starts the loop again.
   ControllerChange change;
-  change.name = "other";
+  change.name = "ramp_v1";
   m.session->stop_motion();
   ASSERT_TRUE(m.session->change_controller(change));
   EXPECT_FALSE(m.session->status().faulted);
@@ -235,7 +198,7 @@ TEST(SessionRunner, LatchedFaultsHoldUntilReset) {
   ASSERT_TRUE(eventually([&] { return m.session->status().faulted; }));
   EXPECT_FALSE(m.session->sim(action(SimActionKind::resume)));
   ControllerChange change;
-  change.name = "other";
+  change.name = "ramp_v1";
   auto refused = m.session->change_controller(change);
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().code, "faulted");

@@ -29,58 +29,7 @@ using namespace std::chrono_literals;
 using test::action;
 using test::eventually;
 using test::has_event;
-
-// Turns every hub at `rate_rad_s` from where it was at reset; its state is the time since
-// reset, so a reset shows as a drop to zero.
-class RampController final : public Controller {
- public:
-  RampController(double rate_rad_s, bool live_params) : rate_(rate_rad_s), live_(live_params) {}
-  std::string_view name() const override { return live_ ? "ramp" : "ramp_v1"; }
-  Status reset(std::uint64_t, const RobotState& state) override {
-    for (std::size_t i = 0; i < kHubCount; ++i) start_[i] = state.hubs[i].pos_rad;
-    state_[0] = 0.0;
-    state_[1] = rate_;
-    return {};
-  }
-  Status update(const ControllerInput& input, HubTargets& targets) override {
-    state_[0] += input.dt_s;
-    for (std::size_t i = 0; i < kHubCount; ++i) {
-      targets.pos_rad[i] = start_[i] + rate_ * state_[0];
-      targets.vel_rad_s[i] = rate_;
-    }
-    return {};
-  }
-  Status set_params(const ControllerParams& params) override {
-    if (!live_) return Controller::set_params(params);
-    rate_ = params.at("rate_rad_s");
-    state_[1] = rate_;
-    return {};
-  }
-  std::span<const std::string> state_names() const override { return names_; }
-  std::span<const double> state_values() const override { return state_; }
-
- private:
-  double rate_;
-  bool live_;
-  std::array<double, kHubCount> start_{};
-  std::array<double, 2> state_{};
-  std::array<std::string, 2> names_{"t_s", "rate_rad_s"};
-};
-
-ControllerCatalog ramp_catalog() {
-  ControllerCatalog catalog;
-  const ParamSpec rate{"rate_rad_s", "rad/s", "hub rate", 0.5, 0.0, 2.0};
-  catalog.available = {{"ramp", "live parameters", {rate}},
-                       {"ramp_v1", "no live parameters", {rate}}};
-  catalog.create = [](const std::string& name,
-                      const ControllerParams& params) -> Expected<std::unique_ptr<Controller>> {
-    const auto it = params.find("rate_rad_s");
-    const double rate_rad_s = it != params.end() ? it->second : 0.5;
-    return std::unique_ptr<Controller>(
-        std::make_unique<RampController>(rate_rad_s, name == "ramp"));
-  };
-  return catalog;
-}
+using test::ramp_catalog;
 
 RobotDescription robot() {
   auto r = default_robot_description();
