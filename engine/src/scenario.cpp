@@ -4,13 +4,13 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 
 #include <wheg/engine/scenario.hpp>
 #include <wheg/robot/height_extension.hpp>
+#include <wheg/robot/json_document.hpp>
 #include <wheg/robot/json_reader.hpp>
 
 namespace wheg::engine {
@@ -189,12 +189,9 @@ void read_expectations(const nlohmann::json& doc, JsonReader& root, Scenario& s)
 }  // namespace
 
 Expected<Scenario> parse_scenario(std::string_view json_text, std::string name) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(json_text);
-  } catch (const nlohmann::json::parse_error& e) {
-    return Error{std::string("not valid JSON: ") + e.what(), "(document)"};
-  }
+  auto parsed = parse_json_document(json_text);
+  if (!parsed) return parsed.error();
+  const nlohmann::json& doc = *parsed;
   Scenario s;
   s.name = std::move(name);
   JsonReader root(doc, "");
@@ -307,11 +304,9 @@ Expected<Scenario> parse_scenario(std::string_view json_text, std::string name) 
 }
 
 Expected<Scenario> load_scenario(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error{"cannot open scenario file", file.string()};
-  std::ostringstream text;
-  text << in.rdbuf();
-  auto s = parse_scenario(text.str(), file.stem().string());
+  auto text = read_text_file(file, "scenario file");
+  if (!text) return text.error();
+  auto s = parse_scenario(*text, file.stem().string());
   if (!s) return Error{s.error().message, file.string() + ": " + s.error().field};
   s.value().file = file;
   s.value().group = file.parent_path().filename().string();
