@@ -1,4 +1,6 @@
 #include <charconv>
+#include <string>
+#include <utility>
 
 #include <wheg/hardware/can_bus.hpp>
 #include <wheg/hardware/memory_bus.hpp>
@@ -12,7 +14,14 @@ constexpr const char* kForms =
     " (expected slcan:PATH[,bitrate=N][,baud=N], slcan:pty, socketcan:IFACE or mem:NAME)";
 
 Error spec_error(std::string_view text, const std::string& why) {
-  return Error{why + kForms, "\"" + std::string(text) + "\""};
+  // Appended rather than `"\"" + std::string(text) + "\""`: at -O3 GCC 12 warns a false
+  // -Wrestrict on that chain (GCC PR 105329).
+  std::string quoted;
+  quoted.reserve(text.size() + 2);
+  quoted += '"';
+  quoted += text;
+  quoted += '"';
+  return Error{why + kForms, std::move(quoted)};
 }
 
 // 0 for anything that is not a plain decimal number (0 is never a valid option value).
