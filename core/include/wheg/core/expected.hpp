@@ -2,7 +2,8 @@
 // Result type for anything that can fail on user input (files, JSON, flags, targets).
 // C++20 has no std::expected; this is the small subset we need.
 
-#include <cassert>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <utility>
 #include <variant>
@@ -22,6 +23,16 @@ struct Error {
   std::string describe() const { return field.empty() ? message : field + ": " + message; }
 };
 
+namespace detail {
+// Misuse is a programming error (design habit 5): it aborts in every build type, where an
+// assert would vanish under NDEBUG and leave std::get to throw or read the wrong member.
+[[noreturn]] inline void expected_misuse(const char* what, const std::string& detail) {
+  std::fprintf(stderr, "wheg: %s%s\n", what, detail.c_str());
+  std::fflush(stderr);
+  std::abort();
+}
+}  // namespace detail
+
 template <typename T>
 class Expected {
  public:
@@ -32,26 +43,33 @@ class Expected {
   explicit operator bool() const { return ok(); }
 
   const T& value() const& {
-    assert(ok());
+    check_value();
     return std::get<T>(data_);
   }
   T& value() & {
-    assert(ok());
+    check_value();
     return std::get<T>(data_);
   }
   T&& value() && {
-    assert(ok());
+    check_value();
     return std::get<T>(std::move(data_));
   }
   const T& operator*() const& { return value(); }
   const T* operator->() const { return &value(); }
 
   const Error& error() const {
-    assert(!ok());
+    if (ok()) detail::expected_misuse("Expected::error() called on a value", "");
     return std::get<Error>(data_);
   }
 
  private:
+  void check_value() const {
+    if (!ok()) {
+      detail::expected_misuse("Expected::value() called on an error: ",
+                              std::get<Error>(data_).describe());
+    }
+  }
+
   std::variant<T, Error> data_;
 };
 
@@ -66,7 +84,7 @@ class Status {
   bool ok() const { return ok_; }
   explicit operator bool() const { return ok_; }
   const Error& error() const {
-    assert(!ok_);
+    if (ok_) detail::expected_misuse("Status::error() called on success", "");
     return error_;
   }
 
