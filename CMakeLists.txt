@@ -10,6 +10,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(WHEG_BUILD_TESTS "Build the tests" ON)
 option(WHEG_BUILD_BENCH "Build the benchmarks" ON)
+# OFF for a plain configure, so that a newer compiler's new warning does not stop a user's
+# build; ON in every preset and in CI.
+option(WHEG_WERROR "Treat warnings in wheg's own targets as errors" OFF)
 
 include(GNUInstallDirs)
 include(cmake/WhegTargets.cmake)

@@ -34,6 +34,7 @@ function(wheg_fuzz name)
            WORKING_DIRECTORY "${work}")
   math(EXPR timeout "${WHEG_FUZZ_SECONDS} * 4 + 60")
   set_tests_properties(net_${name} PROPERTIES LABELS "unit;fuzz" TIMEOUT ${timeout})
+  add_dependencies(wheg_unit_tests ${name})
 endfunction()
 
 wheg_fuzz(fuzz_protocol

@@ -26,3 +26,4 @@ add_test(NAME hardware_fuzz_slcan_cansimple
          COMMAND hardware_fuzz -max_total_time=${WHEG_HARDWARE_FUZZ_SECONDS} -seed=1)
 set_tests_properties(hardware_fuzz_slcan_cansimple PROPERTIES LABELS "unit;fuzz"
                      TIMEOUT 120)
+add_dependencies(wheg_unit_tests hardware_fuzz)

@@ -39,6 +39,7 @@ if(Python3_FOUND)
                      "${PROJECT_SOURCE_DIR}/net/schema" "${PROJECT_SOURCE_DIR}/docs/api.md"
                      $<TARGET_FILE:net_schema_samples>)
     set_tests_properties(net_schema_check PROPERTIES LABELS unit)
+    add_dependencies(wheg_unit_tests net_schema_samples)
   else()
     message(STATUS "net: python3 jsonschema missing, net_schema_check skipped")
   endif()
