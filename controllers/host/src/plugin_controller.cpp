@@ -244,8 +244,9 @@ Expected<std::unique_ptr<Controller>> create_controller(
   std::vector<double> values;
   for (const ParamSpec& p : info.params) values.push_back(p.default_value);
   for (const auto& [name, value] : params) {
+    // An init-capture: clang 14 cannot capture a structured binding.
     const auto it = std::find_if(info.params.begin(), info.params.end(),
-                                 [&](const ParamSpec& p) { return p.name == name; });
+                                 [&key = name](const ParamSpec& p) { return p.name == key; });
     if (it == info.params.end()) {
       std::string known;
       for (const ParamSpec& p : info.params) known += (known.empty() ? "" : ", ") + p.name;
