@@ -8,14 +8,15 @@
 
 namespace {
 
-const wheg_param_spec kParams[] = {
+// Unused by the no_entry case, which clang warns about.
+[[maybe_unused]] const wheg_param_spec kParams[] = {
 #if defined(BROKEN_BAD_DEFAULT)
     {"gain", "1/s", "default outside its own range", 50.0, 0.0, 10.0},
 #else
     {"gain", "1/s", "a gain", 1.0, 0.0, 10.0},
 #endif
 };
-const char* const kStates[] = {"tick"};
+[[maybe_unused]] const char* const kStates[] = {"tick"};
 
 class Broken final : public wheg::plugin::ControllerBase {
  public:
