@@ -1,10 +1,18 @@
 # Helpers that give every wheg target the same warnings and layout rules.
 
-set(WHEG_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wshadow -Wnon-virtual-dtor
+set(WHEG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
     -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference)
+if(WHEG_WERROR)
+  list(APPEND WHEG_WARNINGS -Werror)
+endif()
 
-# Our own targets get warnings as errors; third-party headers come in as SYSTEM
-# includes through their imported targets, so their warnings never fail our build.
+# `wheg_unit_tests` builds exactly what `ctest -L unit` runs (the asan preset builds only
+# this). wheg_test adds its unit tests; a unit test added with add_test must add its
+# executable with add_dependencies(wheg_unit_tests ...).
+add_custom_target(wheg_unit_tests)
+
+# With WHEG_WERROR our own targets get warnings as errors; third-party headers come in as
+# SYSTEM includes through their imported targets, so their warnings never fail our build.
 function(wheg_target_defaults target)
   target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${WHEG_WARNINGS}>)
   target_compile_features(${target} PUBLIC cxx_std_20)
@@ -32,6 +40,9 @@ function(wheg_test name)
   wheg_target_defaults(${name})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
+  endif()
+  if("unit" IN_LIST ARG_LABELS)
+    add_dependencies(wheg_unit_tests ${name})
   endif()
   set(serial FALSE)
   if(ARG_SERIAL)
