@@ -57,6 +57,20 @@ std::optional<std::string> Args::text(std::string_view flag) {
   return f->value;
 }
 
+std::vector<std::string> Args::texts(std::string_view flag) {
+  asked_.emplace(flag);
+  std::vector<std::string> out;
+  for (const auto& f : flags_) {
+    if (f.name != flag) continue;
+    if (!f.value) {
+      if (!parse_error_) parse_error_ = Error{"needs a value", "--" + std::string(flag)};
+      continue;
+    }
+    out.push_back(*f.value);
+  }
+  return out;
+}
+
 std::string Args::text_or(std::string_view flag, std::string fallback) {
   auto v = text(flag);
   return v ? *v : std::move(fallback);

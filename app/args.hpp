@@ -23,6 +23,8 @@ class Args {
   // A flag that takes a value.
   std::optional<std::string> text(std::string_view flag);
   std::string text_or(std::string_view flag, std::string fallback);
+  // A flag that may be given more than once: every value, in order.
+  std::vector<std::string> texts(std::string_view flag);
   // A number flag: the range is checked and the error names the flag.
   Expected<double> number(std::string_view flag, Range range);
   Expected<double> number_or(std::string_view flag, double fallback, Range range);

@@ -3,6 +3,8 @@
 
 #include <pthread.h>
 
+#include <chrono>
+#include <cmath>
 #include <csignal>
 #include <functional>
 #include <iostream>
@@ -14,6 +16,7 @@
 #include <wheg/hardware/can_bus.hpp>
 #include <wheg/hardware/clock.hpp>
 #include <wheg/hardware/hardware_session.hpp>
+#include <wheg/net/request_guard.hpp>
 #include <wheg/net/server.hpp>
 
 #include "command.hpp"
@@ -26,7 +29,8 @@ namespace hw = wheg::hardware;
 constexpr const char* kUsage =
     "usage: wheg serve [--backend sim|odrive] [--robot FILE|NAME] [--controller NAME]\n"
     "                  [--params k=v,...] [--seed N] [--bind ADDR] [--port N] [--token T]\n"
-    "                  [--web DIR] [--data DIR]\n"
+    "                  [--web DIR] [--data DIR] [--lease S] [--allow-host NAME]...\n"
+    "                  [--allow-origin URL]...\n"
     "  sim (default):  [--scene FILE|NAME] [--fidelity articulated|reduced] [--rate X]\n"
     "  odrive:         --can slcan:PATH|socketcan:IFACE [--firmware 0.5|0.6] [--rt PRIO]\n"
     "Steps the simulated robot and serves the telemetry page and the websocket API\n"
@@ -36,7 +40,11 @@ constexpr const char* kUsage =
     "(docs/hardware.md): any fault idles every axis; `sim reset` clears it and re-activates;\n"
     "scenes, obstacles and recordings are not available; --rt PRIO runs the loop SCHED_FIFO.\n"
     "--token T: only clients that present T may take control. Recordings go to --data\n"
-    "(default ./wheg-data). SIGINT or SIGTERM stop it cleanly (odrive: every axis IDLE).\n";
+    "(default ./wheg-data). SIGINT or SIGTERM stop it cleanly (odrive: every axis IDLE).\n"
+    "--lease S (default 5, 0.5..600): control is released when its holder sends nothing\n"
+    "for S seconds. Only Host names localhost, loopback addresses and the --bind address\n"
+    "are served, and websockets only from the server's own page: --allow-host NAME and\n"
+    "--allow-origin http[s]://HOST[:PORT] (repeatable) widen that (docs/security.md).\n";
 
 // The plugin registry as the controller catalog of a session on `robot`.
 ControllerCatalog make_catalog(std::shared_ptr<const controllers::Registry> registry,
@@ -49,6 +57,34 @@ ControllerCatalog make_catalog(std::shared_ptr<const controllers::Registry> regi
     return registry->create(name, robot, params);
   };
   return catalog;
+}
+
+// The allow lists must parse; each entry, and a bind beyond loopback, opens the server to
+// more than this machine's own pages, so each is announced.
+Status check_access_flags(const net::ServerConfig& config) {
+  for (const auto& host : config.allowed_hosts) {
+    if (auto name = net::normalize_allowed_host(host); !name) return name.error();
+  }
+  for (const auto& origin : config.allowed_origins) {
+    if (auto o = net::normalize_allowed_origin(origin); !o) return o.error();
+  }
+  return {};
+}
+
+void warn_about_access(CommandContext& ctx, const net::ServerConfig& config) {
+  for (const auto& host : config.allowed_hosts) {
+    ctx.err << "wheg serve: WARNING: --allow-host " << host
+            << ": requests naming this host are served (check that it is yours)\n";
+  }
+  for (const auto& origin : config.allowed_origins) {
+    ctx.err << "wheg serve: WARNING: --allow-origin " << origin
+            << ": pages of this origin may open the API and take control\n";
+  }
+  const std::string& bind = config.bind_address;
+  if (bind != "127.0.0.1" && bind != "::1" && bind.rfind("127.", 0) != 0) {
+    ctx.err << "wheg serve: WARNING: --bind " << bind
+            << " is reachable from the network; use --token (docs/security.md)\n";
+  }
 }
 
 // What both backends share: the flags of the server and of the controller.
@@ -75,6 +111,7 @@ int serve_until_signal(CommandContext& ctx, Running running, net::ServerConfig s
             << " (build it with ./dev run); the API works without it\n";
   }
   server_config.log = [&ctx](std::string_view line) { ctx.err << "wheg serve: " << line << "\n"; };
+  warn_about_access(ctx, server_config);
   net::Server server(*running.session, server_config);
   auto bound = server.start();
   if (!bound) {
@@ -162,6 +199,9 @@ int cmd_serve(CommandContext& ctx) {
   auto rate = args.number_or("rate", 1.0, Range::closed(0.0, 1000.0));
   auto rt = args.integer_or("rt", 0, 0, 99);
   server_config.token = args.text_or("token", "");
+  auto lease = args.number_or("lease", 5.0, Range::closed(0.5, 600.0));
+  server_config.allowed_hosts = args.texts("allow-host");
+  server_config.allowed_origins = args.texts("allow-origin");
   server_config.web_root = args.text_or("web", WHEG_WEB_ROOT);
   const std::filesystem::path data_dir = args.text_or("data", "wheg-data");
   server_config.data_root = data_dir;
@@ -170,6 +210,11 @@ int cmd_serve(CommandContext& ctx) {
   if (!port) return report_bad_input(ctx, "serve", port.error());
   if (!rate) return report_bad_input(ctx, "serve", rate.error());
   if (!rt) return report_bad_input(ctx, "serve", rt.error());
+  if (!lease) return report_bad_input(ctx, "serve", lease.error());
+  server_config.control_lease =
+      std::chrono::milliseconds(static_cast<long long>(std::llround(*lease * 1000.0)));
+  if (auto s = check_access_flags(server_config); !s)
+    return report_bad_input(ctx, "serve", s.error());
   server_config.port = static_cast<std::uint16_t>(*port);
   const bool odrive = backend == "odrive";
   if (!odrive && backend != "sim") {

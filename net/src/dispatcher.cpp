@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <exception>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -65,8 +66,9 @@ bool same_token(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-Dispatcher::Dispatcher(Session& session, std::string token, std::string data_url)
-    : session_(session), token_(std::move(token)), data_url_(std::move(data_url)) {}
+Dispatcher::Dispatcher(Session& session, std::string token, std::string data_url,
+                       std::chrono::milliseconds lease)
+    : session_(session), token_(std::move(token)), data_url_(std::move(data_url)), lease_(lease) {}
 
 bool Dispatcher::needs_worker(const Request& request) {
   if (const auto* get = std::get_if<GetOp>(&request)) return get->what != GetWhat::status;
@@ -96,6 +98,24 @@ void Dispatcher::hand_over(bool taken, const std::string& who) {
                          who + (taken ? " took control" : " released control"));
 }
 
+void Dispatcher::heard(std::uint64_t client_id, SteadyTime now) {
+  const std::lock_guard lock(mutex_);
+  if (holder_ == client_id) holder_heard_ = std::max(holder_heard_, now);
+}
+
+void Dispatcher::expire_lease(SteadyTime now) {
+  std::string who;
+  {
+    const std::lock_guard lock(mutex_);
+    if (!holder_ || now - holder_heard_ < lease_) return;
+    who = label(*holder_);
+    holder_.reset();
+    last_command_.reset();
+  }
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(lease_).count();
+  hand_over(false, who + " sent nothing for " + std::to_string(ms) + " ms (the lease);");
+}
+
 void Dispatcher::disconnected(std::uint64_t client_id, SteadyTime /*now*/) {
   std::string who;
   bool released = false;
@@ -120,6 +140,7 @@ void Dispatcher::disconnected(std::uint64_t client_id, SteadyTime /*now*/) {
 
 std::string Dispatcher::handle(std::uint64_t client_id, const Parsed& parsed, Subscriptions* subs,
                                SteadyTime now) {
+  heard(client_id, now);
   if (!parsed.request) return encode_error(parsed.id, parsed.op, parsed.error);
   try {
     return execute(client_id, parsed, subs, now);
@@ -131,7 +152,7 @@ std::string Dispatcher::handle(std::uint64_t client_id, const Parsed& parsed, Su
 std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, Subscriptions* subs,
                                 SteadyTime now) {
   const Request& request = *parsed.request;
-  if (const auto* op = std::get_if<HelloOp>(&request)) return hello(client_id, parsed, *op);
+  if (const auto* op = std::get_if<HelloOp>(&request)) return hello(client_id, parsed, *op, now);
   if (requires_control(request)) {
     const std::lock_guard lock(mutex_);
     if (holder_ != client_id) {
@@ -146,7 +167,7 @@ std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, S
       [&](const auto& op) -> std::string {
         using T = std::decay_t<decltype(op)>;
         if constexpr (std::is_same_v<T, HelloOp>) {
-          return hello(client_id, parsed, op);
+          return hello(client_id, parsed, op, now);
         } else if constexpr (std::is_same_v<T, SubscribeOp>) {
           if (!subs) return error_reply(parsed, ErrorCode::internal, "no subscription state");
           const double rate = op.rate_hz.value_or(kDefaultRateHz);
@@ -205,7 +226,8 @@ std::string Dispatcher::execute(std::uint64_t client_id, const Parsed& parsed, S
       request);
 }
 
-std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op) {
+std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op,
+                              SteadyTime now) {
   bool took = false;
   bool released = false;
   std::string who;
@@ -225,6 +247,7 @@ std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, con
                            "control");
       }
       holder_ = client_id;
+      holder_heard_ = now;
       last_command_.reset();
       took = true;
     } else if (!op.control && holder_ == client_id) {
@@ -262,6 +285,7 @@ std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, con
   w.key("rate_hz").begin_array().exact(kRateHzMin).exact(kRateHzMax).end_array();
   w.key("deadman_s").begin_array().exact(kDeadmanMinS).exact(kDeadmanMaxS).end_array();
   w.key("sim_steps_max").integer(kMaxSimSteps);
+  w.key("lease_s").exact(std::chrono::duration<double>(lease_).count());
   w.end_object();
   w.key("drive").raw(encode_limits(session_.drive_limits()));
   w.key("period_s").exact(session_.status().period_s);

@@ -36,6 +36,7 @@
 
 #include <wheg/net/dispatcher.hpp>
 #include <wheg/net/protocol.hpp>
+#include <wheg/net/request_guard.hpp>
 #include <wheg/net/server.hpp>
 #include <wheg/net/static_files.hpp>
 
@@ -117,12 +118,14 @@ struct Shared {
       : session(s),
         config(std::move(c)),
         dispatcher(s, config.token,
-                   config.data_root.empty() ? std::string() : std::string(kDataPrefix)),
+                   config.data_root.empty() ? std::string() : std::string(kDataPrefix),
+                   config.control_lease),
         worker(w) {}
 
   Session& session;
   const ServerConfig config;
   Dispatcher dispatcher;
+  AccessPolicy policy;  // set by Server::start() before any connection
   asio::thread_pool& worker;
   Counters counters;
   std::atomic<bool> stopping{false};
@@ -244,6 +247,8 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
       return;
     }
     if (dead_) return;
+    // Any message renews the holder's lease, here before a queue for the worker can delay it.
+    if (ws_.is_message_done()) shared_.dispatcher.heard(id_, Clock::now());
     if (discarding_) {
       buffer_.clear();
       if (ws_.is_message_done()) {
@@ -520,6 +525,12 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     if (ec) return;  // timeout, reset, or a request past the limits: just close
     ++shared_.counters.http_requests;
     http::request<http::string_body> request = parser_->release();
+    // Every route: a page reached through a name that resolves here (DNS rebinding) is not.
+    if (const auto reason = refuse_host(shared_.policy, view(request[http::field::host]))) {
+      shared_.log("refused a request: " + *reason);
+      respond(request, http::status::forbidden, *reason + "\n");
+      return;
+    }
     if (websocket::is_upgrade(request)) {
       upgrade(std::move(request));
       return;
@@ -545,6 +556,13 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     return false;
   }
 
+  static std::optional<std::string_view> origin_of(
+      const http::request<http::string_body>& request) {
+    const auto it = request.find(http::field::origin);
+    if (it == request.end()) return std::nullopt;
+    return view(it->value());
+  }
+
   void upgrade(http::request<http::string_body>&& request) {
     const std::string_view target = view(request.target());
     const std::string_view path = target.substr(0, target.find('?'));
@@ -554,6 +572,13 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     }
     if (shared_.stopping) {
       respond(request, http::status::service_unavailable, "server stopping\n");
+      return;
+    }
+    // Browsers send any page's websocket to any server: the Origin says whose page it is.
+    if (const auto reason =
+            refuse_origin(shared_.policy, view(request[http::field::host]), origin_of(request))) {
+      shared_.log("refused a websocket: " + *reason);
+      respond(request, http::status::forbidden, *reason + "\n");
       return;
     }
     if (!offers_subprotocol(request)) {
@@ -720,6 +745,22 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   std::shared_ptr<void> response_;  // the response being written
 };
 
+Expected<AccessPolicy> make_policy(const ServerConfig& config) {
+  AccessPolicy policy;
+  policy.bind_address = config.bind_address;
+  for (const auto& host : config.allowed_hosts) {
+    auto name = normalize_allowed_host(host);
+    if (!name) return Error{name.error().message, "allowed_hosts"};
+    policy.allowed_hosts.push_back(std::move(name).value());
+  }
+  for (const auto& origin : config.allowed_origins) {
+    auto normalized = normalize_allowed_origin(origin);
+    if (!normalized) return Error{normalized.error().message, "allowed_origins"};
+    policy.allowed_origins.push_back(std::move(normalized).value());
+  }
+  return policy;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -794,6 +835,7 @@ struct Server::Impl {
     Pulse pulse;
     bool fresh = false;
     try {
+      shared->dispatcher.expire_lease(Clock::now());
       if (auto snapshot = shared->session.latest()) {
         if (!tick || tick->snapshot() != snapshot.get()) {
           tick = std::make_shared<TickFrames>(std::move(snapshot));
@@ -835,6 +877,11 @@ Expected<std::uint16_t> Server::start() {
   Impl& im = *impl_;
   if (im.started) return Error{"the server was started already", "start"};
   const ServerConfig& config = im.shared->config;
+  if (auto policy = make_policy(config); policy) {
+    im.shared->policy = std::move(policy).value();
+  } else {
+    return policy.error();
+  }
   beast::error_code ec;
   const auto address = asio::ip::make_address(config.bind_address, ec);
   if (ec) return Error{"not a numeric IP address: '" + config.bind_address + "'", "bind"};

@@ -241,6 +241,145 @@ TEST_F(ServerTest, TokenGuardsControl) {
   EXPECT_EQ(c->request({{"op", "hello"}, {"control", true}, {"token", "letmein"}})["ok"], true);
 }
 
+// Cross-site websocket hijacking: a page of another site may open a websocket to the server
+// from the user's browser; its Origin says so.
+TEST_F(ServerTest, WebsocketsFromOtherOriginsAreRefused) {
+  ServerConfig config;
+  config.allowed_origins = {"https://Console.Example.org"};
+  start(config);
+  const std::string own = "http://127.0.0.1:" + std::to_string(port_);
+  const auto with_origin = [&](const std::string& origin) {
+    return testing::upgrade_request(port_, {{"Origin", origin}});
+  };
+  for (const std::string& origin :
+       {std::string("http://evil.example"), std::string("null"), std::string("http://127.0.0.1:1"),
+        std::string("https://127.0.0.1:") + std::to_string(port_),
+        std::string("http://localhost:") + std::to_string(port_), std::string("file://")}) {
+    const auto r = with_origin(origin);
+    EXPECT_EQ(r.status, 403) << origin;
+    EXPECT_NE(r.body.find("origin"), std::string::npos) << origin << ": " << r.body;
+  }
+  EXPECT_EQ(with_origin(own).status, 101);
+  EXPECT_EQ(with_origin("HTTP://127.0.0.1:" + std::to_string(port_)).status, 101);
+  EXPECT_EQ(with_origin("https://console.example.org").status, 101);
+  EXPECT_EQ(with_origin("https://console.example.org:443").status, 101);
+  // No Origin: a program, not a page.
+  EXPECT_EQ(testing::upgrade_request(port_, {}).status, 101);
+  // Reached as localhost, the page's origin is http://localhost:<port>.
+  const std::string localhost = "localhost:" + std::to_string(port_);
+  EXPECT_EQ(
+      testing::upgrade_request(port_, {{"Host", localhost}, {"Origin", "http://" + localhost}})
+          .status,
+      101);
+
+  // A real client from the page's own origin talks; one from elsewhere never gets a socket.
+  ConnectOptions page;
+  page.headers = {{"Origin", own}};
+  auto c = client(page);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->request({{"op", "hello"}, {"control", true}})["ok"], true);
+  ConnectOptions hostile;
+  hostile.headers = {{"Origin", "http://evil.example"}};
+  const auto before = server_->stats().clients_total;
+  EXPECT_FALSE(WsClient::connect(port_, hostile));
+  EXPECT_EQ(server_->stats().clients_total, before);
+}
+
+// DNS rebinding: a name the attacker controls, resolving to 127.0.0.1, makes the browser
+// treat the server as the attacker's own origin; the Host header still names it.
+TEST_F(ServerTest, OnlyLocalAndAllowedHostsAreServed) {
+  ServerConfig config;
+  config.data_root = base_ / "data";
+  config.allowed_hosts = {"Robot.Lan"};
+  start(config);
+  const std::string port = std::to_string(port_);
+  for (const std::string& host :
+       {std::string("evil.example"), "evil.example:" + port, std::string("127.0.0.1.evil.example"),
+        std::string("localhost.evil.example:") + port, std::string("[::2]:") + port,
+        std::string("10.0.0.1"), std::string("local host")}) {
+    for (const char* target : {"/", "/js/app.js", "/data/"}) {
+      const auto r = testing::http_request(port_, "GET", target, "", {{"Host", host}});
+      EXPECT_EQ(r.status, 403) << host << " " << target;
+      EXPECT_NE(r.body.find("ost"), std::string::npos) << host << ": " << r.body;
+    }
+    const auto ws = testing::upgrade_request(port_, {{"Host", host}});
+    EXPECT_EQ(ws.status, 403) << host;
+    ConnectOptions options;
+    options.host = host;
+    EXPECT_FALSE(WsClient::connect(port_, options)) << host;
+  }
+  EXPECT_EQ(testing::http_request(port_, "GET", "/", "", {{"Host", ""}}).status, 403);
+  for (const std::string& host :
+       {std::string("localhost"), "localhost:" + port, "LOCALHOST:" + port, "127.0.0.1:" + port,
+        std::string("127.1.2.3"), "[::1]:" + port, std::string("[::1]"), std::string("robot.lan"),
+        "robot.lan:" + port}) {
+    EXPECT_EQ(testing::http_request(port_, "GET", "/", "", {{"Host", host}}).status, 200) << host;
+    EXPECT_EQ(testing::http_request(port_, "GET", "/data/", "", {{"Host", host}}).status, 200)
+        << host;
+    ConnectOptions options;
+    options.host = host;
+    HandshakeResult result;
+    EXPECT_TRUE(WsClient::connect(port_, options, &result)) << host << ": " << result.error;
+  }
+}
+
+TEST_F(ServerTest, BadAllowListsAreRefusedAtStart) {
+  FakeSession session(FakeSessionOptions{});
+  ServerConfig hosts;
+  hosts.port = 0;
+  hosts.allowed_hosts = {"evil.example/path"};
+  const auto a = Server(session, hosts).start();
+  ASSERT_FALSE(a.ok());
+  EXPECT_EQ(a.error().field, "allowed_hosts");
+  ServerConfig origins;
+  origins.port = 0;
+  origins.allowed_origins = {"null"};
+  const auto b = Server(session, origins).start();
+  ASSERT_FALSE(b.ok());
+  EXPECT_EQ(b.error().field, "allowed_origins");
+}
+
+// A holder that goes quiet loses control: the robot stops and another client may take it.
+TEST_F(ServerTest, ControlLeaseExpiresWhenTheHolderGoesQuiet) {
+  ServerConfig config;
+  config.control_lease = 600ms;
+  start(config);
+  auto a = client();
+  auto b = client();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(b->request({{"op", "subscribe"}, {"streams", {"events"}}})["ok"], true);
+  const Json hello = a->request({{"op", "hello"}, {"control", true}, {"name", "alice"}});
+  EXPECT_EQ(hello["result"]["limits"]["lease_s"], 0.6) << hello;
+  // Messages, any kind, renew it.
+  for (int i = 0; i < 6; ++i) {
+    std::this_thread::sleep_for(200ms);
+    const Json reply = i % 2 == 0
+                           ? a->request({{"op", "drive"}, {"v", 0.3}, {"w", 0}, {"deadman_s", 2}})
+                           : a->request({{"op", "get"}, {"what", "status"}});
+    EXPECT_EQ(reply["ok"], true) << reply;
+  }
+  const auto quiet = std::chrono::steady_clock::now();
+  expect_error(b->request({{"op", "hello"}, {"control", true}}), "control_held", "control");
+  DriveCommand moving;
+  moving.v_m_s = 0.3;
+  EXPECT_TRUE(session_->wait_applied(moving, 1s));
+  const auto released = b->wait_for(
+      [](const Json& m) {
+        return is_op(m, "event") && m["kind"] == "control" && m["code"] == "control_released";
+      },
+      3s);
+  ASSERT_TRUE(released);
+  const double after_s = std::chrono::duration<double>(released->at - quiet).count();
+  EXPECT_GT(after_s, 0.5);
+  EXPECT_LT(after_s, 1.5);
+  EXPECT_NE(released->message["message"].get<std::string>().find("alice"), std::string::npos);
+  DriveCommand stopped;
+  stopped.v_m_s = 0.0;
+  EXPECT_TRUE(session_->wait_applied(stopped, 1s));
+  expect_error(a->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}}), "not_in_control", "op");
+  EXPECT_EQ(b->request({{"op", "hello"}, {"control", true}})["result"]["control"], true);
+}
+
 TEST_F(ServerTest, DeadmanStopsTheRobot) {
   start();
   auto c = controller();

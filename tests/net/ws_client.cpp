@@ -134,11 +134,16 @@ std::unique_ptr<WsClient> WsClient::connect(std::uint16_t port, const ConnectOpt
     return nullptr;
   }
   const std::string subprotocol = options.subprotocol;
-  impl->ws.set_option(websocket::stream_base::decorator([subprotocol](websocket::request_type& r) {
-    if (!subprotocol.empty()) r.set(http::field::sec_websocket_protocol, subprotocol);
-  }));
+  const Headers headers = options.headers;
+  impl->ws.set_option(
+      websocket::stream_base::decorator([subprotocol, headers](websocket::request_type& r) {
+        if (!subprotocol.empty()) r.set(http::field::sec_websocket_protocol, subprotocol);
+        for (const auto& [name, value] : headers) r.set(name, value);
+      }));
   websocket::response_type response;
-  impl->ws.handshake(response, "127.0.0.1:" + std::to_string(port), options.target, ec);
+  const std::string host =
+      options.host.empty() ? "127.0.0.1:" + std::to_string(port) : options.host;
+  impl->ws.handshake(response, host, options.target, ec);
   out.http_status = static_cast<int>(response.result_int());
   if (ec) {
     out.error = "handshake: " + ec.message();
@@ -257,7 +262,7 @@ int WsClient::close_code() const {
 }
 
 HttpResult http_request(std::uint16_t port, const std::string& method, const std::string& target,
-                        const std::string& body) {
+                        const std::string& body, const Headers& headers) {
   HttpResult out;
   asio::io_context ioc;
   tcp::socket socket(ioc);
@@ -270,6 +275,7 @@ HttpResult http_request(std::uint16_t port, const std::string& method, const std
   request.version(11);
   request.set(http::field::host, "127.0.0.1");
   request.set(http::field::connection, "close");
+  for (const auto& [name, value] : headers) request.set(name, value);
   request.body() = body;
   request.prepare_payload();
   http::write(socket, request, ec);
@@ -312,6 +318,37 @@ int upgrade_status(std::uint16_t port, const std::string& target, const std::str
   http::read_header(socket, buffer, parser, ec);
   if (ec) return 0;
   return static_cast<int>(parser.get().result_int());
+}
+
+HttpResult upgrade_request(std::uint16_t port, const Headers& headers) {
+  HttpResult out;
+  asio::io_context ioc;
+  tcp::socket socket(ioc);
+  beast::error_code ec;
+  socket.connect(loopback(port), ec);
+  if (ec) return out;
+  http::request<http::empty_body> request{http::verb::get, "/ws", 11};
+  request.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  request.set(http::field::upgrade, "websocket");
+  request.set(http::field::connection, "Upgrade");
+  request.set(http::field::sec_websocket_key, "dGhlIHNhbXBsZSBub25jZQ==");
+  request.set(http::field::sec_websocket_version, "13");
+  request.set(http::field::sec_websocket_protocol, "wheg.v1");
+  for (const auto& [name, value] : headers) request.set(name, value);
+  http::write(socket, request, ec);
+  if (ec) return out;
+  beast::flat_buffer buffer;
+  http::response_parser<http::string_body> parser;
+  http::read_header(socket, buffer, parser, ec);
+  if (ec) return out;
+  out.status = static_cast<int>(parser.get().result_int());
+  if (out.status != 101) {
+    http::read(socket, buffer, parser, ec);
+    if (ec && ec != http::error::end_of_stream) return out;
+    out.body = parser.get().body();
+  }
+  out.ok = true;
+  return out;
 }
 
 }  // namespace wheg::net::testing

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace wheg::net::testing {
@@ -16,10 +17,14 @@ namespace wheg::net::testing {
 using namespace std::chrono_literals;
 using Json = nlohmann::json;
 
+using Headers = std::vector<std::pair<std::string, std::string>>;
+
 struct ConnectOptions {
   std::string subprotocol = "wheg.v1";  // empty: offer none
   std::string target = "/ws";
   int receive_buffer_bytes = 0;  // 0: the system's default
+  std::string host;              // the Host header; empty: 127.0.0.1:<port>
+  Headers headers;               // more request headers (Origin, ...)
 };
 
 struct HandshakeResult {
@@ -84,8 +89,13 @@ struct HttpResult {
 };
 
 // One request on a fresh connection; the target is sent exactly as given.
+// Host is 127.0.0.1 unless `headers` names another.
 HttpResult http_request(std::uint16_t port, const std::string& method, const std::string& target,
-                        const std::string& body = {});
+                        const std::string& body = {}, const Headers& headers = {});
+
+// A websocket upgrade of /ws offering wheg.v1, with `headers` (Host: 127.0.0.1:<port> unless
+// given); the answer with its body when it is not 101. The connection is closed after.
+HttpResult upgrade_request(std::uint16_t port, const Headers& headers);
 
 // Status of a websocket upgrade request (101 when accepted) offering `subprotocol` (none
 // when empty); the connection is closed right after.

@@ -221,6 +221,14 @@ function takeControlIfFree(event) {
   if (event.code === 'control_released' && page.holder !== 'this page') takeControl();
 }
 
+// Control is released when its holder sends nothing for the lease (docs/api.md, 5 s by
+// default): while the page holds it, it says something every second.
+setInterval(() => {
+  if (page.holder === 'this page' && conn.socket?.readyState === WebSocket.OPEN) {
+    conn.request('get', { what: 'status' }).catch(() => {});
+  }
+}, 1000);
+
 // Teleoperation.
 teleop.attachKeys(window);
 teleop.attachJoystick($('joystick'), $('knob'));

@@ -68,9 +68,9 @@ export function stopServer(child) {
 
 // One GET (or another method) with the path sent as given (no URL normalisation, so that
 // "/data/../x" reaches the server as it is).
-export function httpRequest(port, target, method = 'GET') {
+export function httpRequest(port, target, method = 'GET', headers = {}) {
   return new Promise((resolve, reject) => {
-    const req = http.request({ host: '127.0.0.1', port, path: target, method }, (res) => {
+    const req = http.request({ host: '127.0.0.1', port, path: target, method, headers }, (res) => {
       const chunks = [];
       res.on('data', (c) => chunks.push(c));
       res.on('end', () => resolve({ status: res.statusCode, headers: res.headers, body: Buffer.concat(chunks).toString() }));

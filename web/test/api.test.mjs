@@ -7,6 +7,7 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import WebSocket from 'ws';
 import { Client as BaseClient, httpRequest, startServer, stopServer, until } from '../support/wheg.mjs';
 
 // Every client a test opens is closed after it, passed or failed, so that a failing test
@@ -80,6 +81,7 @@ test('hello introduces the server and its limits', async () => {
   assert.deepEqual(r.streams, ['state', 'controller', 'contacts', 'events']);
   assert.equal(r.limits.max_message_bytes, 1048576);
   assert.deepEqual(r.limits.rate_hz, [0.1, 100]);
+  assert.equal(r.limits.lease_s, 5);
   assert.ok(r.drive.v_max > 0 && r.drive.w_max > 0 && r.drive.h_min < r.drive.h_max);
   assert.equal(r.period_s, 0.02);
   assertError(await c.request('hello', { protocol: 2 }), 'unsupported_protocol', 'protocol', { re: 'hello' });
@@ -91,6 +93,23 @@ test('hello introduces the server and its limits', async () => {
 test('the handshake needs /ws and the wheg.v1 subprotocol', async () => {
   await assert.rejects(Client.connect(port, { protocol: null }), /400/);
   await assert.rejects(Client.connect(port, { target: '/nope' }), /404/);
+});
+
+test('a page of another origin, or reached by another name, gets no websocket', async () => {
+  const open = (headers, origin) => new Promise((resolve) => {
+    const ws = new WebSocket(`ws://127.0.0.1:${port}/ws`, 'wheg.v1', { headers, origin });
+    ws.once('open', () => { ws.terminate(); resolve(101); });
+    ws.once('unexpected-response', (req, res) => { res.resume(); resolve(res.statusCode); });
+    ws.once('error', () => resolve(0));
+  });
+  assert.equal(await open({}, 'http://evil.example'), 403);
+  assert.equal(await open({}, 'null'), 403);
+  assert.equal(await open({ Host: `rebound.example:${port}` }, undefined), 403);
+  assert.equal(await open({}, `http://127.0.0.1:${port}`), 101);
+  assert.equal(await open({ Host: `localhost:${port}` }, `http://localhost:${port}`), 101);
+  const page = await httpRequest(port, '/', 'GET', { Host: 'rebound.example' });
+  assert.equal(page.status, 403);
+  assert.match(page.body, /not served/);
 });
 
 test('subscribe and unsubscribe every stream', async () => {

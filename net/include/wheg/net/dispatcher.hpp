@@ -4,6 +4,7 @@
 // text. No sockets: the server feeds it parsed messages, tests call it directly.
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -26,7 +27,9 @@ class Dispatcher {
   // `token`: when not empty, taking control needs it. `session` must outlive this.
   // `data_url`: when not empty (the server serves recordings, "/data/"), record replies
   // carry "url": data_url + file.
-  Dispatcher(Session& session, std::string token, std::string data_url = {});
+  // `lease`: control is released when its holder sends nothing for this long.
+  Dispatcher(Session& session, std::string token, std::string data_url = {},
+             std::chrono::milliseconds lease = std::chrono::seconds(5));
 
   // Ops that may block until the loop applies them: the server runs these on a worker
   // thread, never on an I/O thread, and calls handle() with subs == nullptr.
@@ -41,10 +44,17 @@ class Dispatcher {
   // The client left. If it held control, control is free again and the robot is stopped.
   void disconnected(std::uint64_t client_id, SteadyTime now);
 
+  // Releases control (stopping the robot, as a hand-over does) when its holder has sent
+  // nothing since `now - lease`. The server calls it often; any message renews the lease.
+  void expire_lease(SteadyTime now);
+  // A message from `client_id` arrived at `now` (handle() calls it too): renews its lease.
+  void heard(std::uint64_t client_id, SteadyTime now);
+
   std::optional<std::uint64_t> control_holder() const;
 
  private:
-  std::string hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op);
+  std::string hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op,
+                    SteadyTime now);
   std::string drive(const Parsed& parsed, const DriveOp& op, SteadyTime now);
   std::string get(const Parsed& parsed, const GetOp& op);
   std::string execute(std::uint64_t client_id, const Parsed& parsed, Subscriptions* subs,
@@ -56,8 +66,10 @@ class Dispatcher {
   Session& session_;
   const std::string token_;
   const std::string data_url_;
+  const std::chrono::milliseconds lease_;
   mutable std::mutex mutex_;
   std::optional<std::uint64_t> holder_;
+  SteadyTime holder_heard_{};  // the holder's last message
   std::map<std::uint64_t, std::string> names_;
   // The command last sent to the session: h and mode carry over to drives that omit them.
   std::optional<DriveCommand> last_command_;

@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <wheg/core/expected.hpp>
 #include <wheg/core/session.hpp>
@@ -29,6 +30,13 @@ struct ServerConfig {
   // them, and record replies carry the download "url". Empty: /data/ is a 404.
   std::filesystem::path data_root;
   std::string token;  // not empty: needed to take control
+  // Besides localhost, loopback addresses and bind_address, the Host names served (others get
+  // 403), and besides the server's own origin, the origins whose pages may open a websocket.
+  // Normalized by normalize_allowed_host / normalize_allowed_origin (request_guard.hpp).
+  std::vector<std::string> allowed_hosts;
+  std::vector<std::string> allowed_origins;
+  // Control is released when its holder sends nothing for this long.
+  std::chrono::milliseconds control_lease{5000};
   unsigned io_threads = 2;
 
   std::size_t max_clients = 64;       // websocket clients; more get HTTP 503
