@@ -2,8 +2,14 @@
 // JSON path and the allowed range.
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
+#include <sstream>
 
 #include <wheg/engine/scene.hpp>
 #include <wheg/robot/json_document.hpp>
@@ -14,6 +20,14 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::size_t kMaxSamples = 4'000'000;  // heightfield grid points
+// Caps that keep the 50 Hz loop in real time with room to spare on one shared core
+// (docs/security.md has the measurements): 500 rocks ran at 4x real time, 1000 at 1.9x and
+// 2000 at 0.9x; 500 boxes at 5x; a 100k-triangle mesh at 11x, loaded in about 0.5 s.
+constexpr std::size_t kMaxSceneBytes = std::size_t{1} << 20;
+constexpr std::size_t kMaxObstacles = 256;
+constexpr long long kMaxRocks = 500;
+constexpr std::size_t kMaxMeshTriangles = 100'000;
+constexpr std::uintmax_t kMaxMeshBytes = std::uintmax_t{64} << 20;
 
 std::array<double, 2> pair(JsonReader& r, std::string_view key, Range range) {
   const auto v = r.numbers(key, 2, range);
@@ -98,7 +112,62 @@ TerrainSpec read_terrain(JsonReader r) {
   return t;
 }
 
-ObstacleSpec read_obstacle(JsonReader r, const std::filesystem::path& base_dir) {
+// Triangles of an OBJ (faces fanned) or STL (ASCII facets, or the binary header's count).
+std::optional<std::size_t> count_triangles(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return std::nullopt;
+  const std::string ext = file.extension().string();
+  std::size_t triangles = 0;
+  std::string line;
+  if (ext == ".obj" || ext == ".OBJ") {
+    while (std::getline(in, line)) {
+      if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
+      std::istringstream words(line.substr(1));
+      std::size_t corners = 0;
+      for (std::string w; words >> w;) ++corners;
+      if (corners >= 3) triangles += corners - 2;
+    }
+    return triangles;
+  }
+  if (ext != ".stl" && ext != ".STL") return std::nullopt;
+  std::array<char, 84> head{};
+  in.read(head.data(), head.size());
+  const bool ascii = std::string_view(head.data(), 5) == "solid" &&
+                     std::string_view(head.data(), head.size()).find("facet") != std::string::npos;
+  if (!ascii && in.gcount() == 84) {
+    std::uint32_t n = 0;
+    std::memcpy(&n, head.data() + 80, sizeof n);
+    return n;
+  }
+  in.clear();
+  in.seekg(0);
+  while (std::getline(in, line)) {
+    if (line.find("facet normal") != std::string::npos) ++triangles;
+  }
+  return triangles;
+}
+
+void check_mesh(JsonReader& r, const std::filesystem::path& path, std::size_t& triangles) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec || bytes > kMaxMeshBytes) {
+    r.fail("file", "mesh files are limited to " + std::to_string(kMaxMeshBytes) + " bytes");
+    return;
+  }
+  const auto n = count_triangles(path);
+  if (!n) {
+    r.fail("file", "must be an .obj or .stl mesh (their triangles are counted against the cap)");
+    return;
+  }
+  triangles += *n;
+  if (triangles > kMaxMeshTriangles) {
+    r.fail("file", "the scene's meshes have " + std::to_string(triangles) + " triangles; at most " +
+                       std::to_string(kMaxMeshTriangles));
+  }
+}
+
+ObstacleSpec read_obstacle(JsonReader r, const std::filesystem::path& base_dir,
+                           std::size_t& triangles) {
   ObstacleSpec o;
   const std::string type = r.choice("type", {"box", "pipe", "rocks", "mesh"});
   o.label = r.string_or("label", type);
@@ -139,8 +208,9 @@ ObstacleSpec read_obstacle(JsonReader r, const std::filesystem::path& base_dir) 
     if (path.is_relative()) path = base_dir / path;
     std::error_code ec;
     if (r.ok() && !std::filesystem::is_regular_file(path, ec)) {
-      r.fail("file", "no such file: " + path.string());
+      r.fail("file", "no such mesh file: " + file);
     }
+    if (r.ok()) check_mesh(r, path, triangles);
     o.file = path.lexically_normal();
     o.scale = r.number_or("scale", 1.0, {0.0, 1e4, true, false});
     o.position_m = pair_or(r, "position_m", {0.0, 0.0}, Range::closed(-1e4, 1e4));
@@ -184,6 +254,11 @@ std::string_view to_string(ObstacleKind kind) {
 }
 
 Expected<Scene> parse_scene(std::string_view json_text, const std::filesystem::path& base_dir) {
+  if (json_text.size() > kMaxSceneBytes) {
+    return Error{"the scene document has " + std::to_string(json_text.size()) + " bytes; at most " +
+                     std::to_string(kMaxSceneBytes),
+                 "(document)"};
+  }
   auto doc = parse_json_document(json_text);
   if (!doc) return doc.error();
   JsonReader root(*doc, "");
@@ -200,8 +275,15 @@ Expected<Scene> parse_scene(std::string_view json_text, const std::filesystem::p
   if (root.has("contact")) scene.contact = read_contact(root.object("contact"));
   if (root.has("terrain")) scene.terrain = read_terrain(root.object("terrain"));
   if (root.has("obstacles")) {
-    for (auto& o : root.objects("obstacles", 0, 1000)) {
-      scene.obstacles.push_back(read_obstacle(std::move(o), base_dir));
+    std::size_t triangles = 0;
+    for (auto& o : root.objects("obstacles", 0, kMaxObstacles)) {
+      scene.obstacles.push_back(read_obstacle(std::move(o), base_dir, triangles));
+    }
+    long long rocks = 0;
+    for (const auto& o : scene.obstacles) rocks += o.kind == ObstacleKind::rocks ? o.count : 0;
+    if (rocks > kMaxRocks) {
+      root.fail("obstacles", "the rocks entries have " + std::to_string(rocks) +
+                                 " rocks in all; at most " + std::to_string(kMaxRocks));
     }
   }
   if (root.has("start")) scene.start = read_start(root.object("start"));
@@ -221,6 +303,12 @@ Expected<Scene> parse_scene(std::string_view json_text, const std::filesystem::p
 }
 
 Expected<Scene> load_scene(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (const auto bytes = std::filesystem::file_size(file, ec); !ec && bytes > kMaxSceneBytes) {
+    return Error{"the scene file has " + std::to_string(bytes) + " bytes; at most " +
+                     std::to_string(kMaxSceneBytes),
+                 file.filename().string()};
+  }
   auto text = read_text_file(file, "scene file");
   if (!text) return text.error();
   auto scene = parse_scene(*text, file.parent_path());

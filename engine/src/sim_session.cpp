@@ -1,8 +1,12 @@
 // The simulation's SessionBackend: what reset, pause and scene changes mean for a
 // simulated world (the SessionRunner in core does the rest).
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
 
 #include <wheg/engine/scene_document.hpp>
 #include <wheg/engine/sim_backend.hpp>
@@ -47,6 +51,95 @@ engine::ObstacleSpec obstacle_from_request(const wheg::ObstacleSpec& request, st
     }
   }
   return o;
+}
+
+// The same caps as scene_reader.cpp's, for spawns (docs/security.md).
+constexpr std::size_t kMaxObstacles = 256;
+constexpr long long kMaxRocks = 500;
+constexpr std::size_t kMaxPlainName = 64;
+
+// A scene or mesh name over the API: [A-Za-z0-9_-]{1,64}, for a mesh with one extension
+// ("ramp.obj"). Never a path, so nothing outside the asset folders can be named.
+bool plain_name(std::string_view name, bool extension) {
+  const auto dot = extension ? name.find('.') : std::string_view::npos;
+  const std::string_view stem = name.substr(0, dot);
+  const auto ok = [](std::string_view part) {
+    return !part.empty() && part.size() <= kMaxPlainName &&
+           std::all_of(part.begin(), part.end(), [](unsigned char c) {
+             return std::isalnum(c) != 0 || c == '_' || c == '-';
+           });
+  };
+  if (!ok(stem)) return false;
+  if (dot == std::string_view::npos) return true;
+  const std::string_view ext = name.substr(dot + 1);
+  return ext.size() <= 8 && ok(ext);
+}
+
+// A scene of the asset scenes folder by name. Paths are refused before the file system is
+// asked, so the answer never depends on what exists elsewhere; parse errors do not quote
+// the file.
+Expected<Scene> scene_by_name(const std::filesystem::path& asset_dir, const std::string& name) {
+  if (!plain_name(name, false)) {
+    return Error{
+        "a scene name of the scenes folder (get scenes lists them): 1 to 64 letters, "
+        "digits, '_' or '-'; paths are not accepted here",
+        "name", "bad_value"};
+  }
+  const auto file = asset_dir / "scenes" / (name + ".json");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    return Error{"no scene named '" + name + "' (get scenes lists them)", "name", "unknown_name"};
+  }
+  auto scene = load_scene(file);
+  if (!scene && scene.error().field.ends_with("(document)")) {
+    return Error{"the scene file '" + name + "' is not valid JSON", "name"};
+  }
+  if (!scene) return Error{scene.error().message, "scene." + scene.error().field};
+  return scene;
+}
+
+// An inline scene document: its meshes only by name, from the asset meshes folder.
+Expected<Scene> inline_scene(const std::filesystem::path& asset_dir, const std::string& text) {
+  const auto doc = nlohmann::json::parse(text, nullptr, false);
+  if (doc.is_object() && doc.contains("obstacles") && doc["obstacles"].is_array()) {
+    const auto& obstacles = doc["obstacles"];
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      const auto& o = obstacles[i];
+      if (!o.is_object() || o.value("type", "") != "mesh" || !o.contains("file")) continue;
+      const auto& file = o["file"];
+      if (!file.is_string() || !plain_name(file.get<std::string>(), true)) {
+        return Error{
+            "a mesh of the meshes folder by name (\"ramp.obj\"): 1 to 64 letters, "
+            "digits, '_' or '-' and an extension; paths are not accepted here",
+            "scene.obstacles[" + std::to_string(i) + "].file", "bad_value"};
+      }
+    }
+  }
+  auto scene = parse_scene(text, asset_dir / "meshes");
+  if (!scene) return Error{scene.error().message, "scene." + scene.error().field};
+  return scene;
+}
+
+long long rock_count(const Scene& scene) {
+  long long n = 0;
+  for (const auto& o : scene.obstacles) n += o.kind == engine::ObstacleKind::rocks ? o.count : 0;
+  return n;
+}
+
+// Why one more obstacle would pass the caps, or nothing.
+std::optional<Error> spawn_refused(const Scene& scene, const wheg::ObstacleSpec& spec) {
+  if (scene.obstacles.size() >= kMaxObstacles) {
+    return Error{"the scene has " + std::to_string(scene.obstacles.size()) +
+                     " obstacles, the most it may have (" + std::to_string(kMaxObstacles) +
+                     "); remove some first",
+                 "kind", "out_of_range"};
+  }
+  if (spec.kind == wheg::ObstacleKind::rock && rock_count(scene) >= kMaxRocks) {
+    return Error{"the scene has " + std::to_string(rock_count(scene)) +
+                     " rocks, the most it may have (" + std::to_string(kMaxRocks) + ")",
+                 "kind", "out_of_range"};
+  }
+  return std::nullopt;
 }
 
 void label_obstacles(Scene& scene) {
@@ -113,11 +206,9 @@ class SimSessionBackend final : public SessionBackend, public SimulationControl 
 
   Status load_scene(const SceneSource& source) override {
     Expected<Scene> scene = source.inline_json.empty()
-                                ? load_scene_spec(config_.asset_dir, source.name)
-                                : parse_scene(source.inline_json, config_.asset_dir / "scenes");
-    if (!scene) {
-      return Error{scene.error().message, "scene." + scene.error().field, scene.error().code};
-    }
+                                ? scene_by_name(config_.asset_dir, source.name)
+                                : inline_scene(config_.asset_dir, source.inline_json);
+    if (!scene) return scene.error();
     Scene s = std::move(scene).value();
     label_obstacles(s);
     auto status = host_->run_on_loop(
@@ -130,6 +221,7 @@ class SimSessionBackend final : public SessionBackend, public SimulationControl 
   Expected<std::string> spawn(const wheg::ObstacleSpec& spec) override {
     std::string id;
     auto s = host_->run_on_loop([this, &spec, &id] {
+      if (auto refused = spawn_refused(scene_, spec)) return Status(*refused);
       id = "obs" + std::to_string(next_obstacle_++);
       Scene scene = scene_;
       scene.obstacles.push_back(obstacle_from_request(spec, id));

@@ -404,6 +404,12 @@ std::optional<Request> read_controller(Fields& f) {
   return op;
 }
 
+bool is_scene_name(std::string_view name) {
+  return !name.empty() && name.size() <= kMaxSceneNameShapeChars &&
+         std::all_of(name.begin(), name.end(),
+                     [](unsigned char c) { return std::isalnum(c) != 0 || c == '_' || c == '-'; });
+}
+
 std::optional<Request> read_scene(Fields& f) {
   SceneOp op;
   const bool has_name = f.has("name");
@@ -414,7 +420,14 @@ std::optional<Request> read_scene(Fields& f) {
     return std::nullopt;
   }
   if (has_name) {
-    if (auto name = f.string("name", true, kMaxSceneNameChars)) op.source.name = std::move(*name);
+    if (auto name = f.string("name", true, kMaxSceneNameChars)) {
+      if (!is_scene_name(*name)) {
+        f.fail(ErrorCode::bad_value, "name",
+               "a scene name of the server's scenes folder (get scenes lists them): 1 to 64 "
+               "letters, digits, '_' or '-'; paths and files are not accepted over the API");
+      }
+      op.source.name = std::move(*name);
+    }
   } else {
     const json* scene = f.find("scene", true);
     if (scene && !scene->is_object()) {

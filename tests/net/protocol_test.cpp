@@ -155,6 +155,17 @@ TEST(Protocol, Scene) {
   expect_error(R"({"op":"scene","name":"flat","scene":{}})", ErrorCode::bad_request, "name");
   expect_error(R"({"op":"scene","scene":"flat"})", ErrorCode::bad_type, "scene");
   expect_error(R"({"op":"scene","name":["flat"]})", ErrorCode::bad_type, "name");
+  // Over the API a scene is a name of the scenes folder, never a path.
+  for (const auto* name :
+       {"/etc/passwd", "../scenes/flat", "flat.json", "a b", "x/y", ".", "C:\\x"}) {
+    expect_error(R"({"op":"scene","name":)" + nlohmann::json(name).dump() + "}",
+                 ErrorCode::bad_value, "name");
+  }
+  expect_error(R"({"op":"scene","name":")" + std::string(65, 'a') + "\"}", ErrorCode::bad_value,
+               "name");
+  EXPECT_EQ(parse_as<SceneOp>(R"({"op":"scene","name":")" + std::string(64, 'a') + "\"}")
+                .source.name.size(),
+            64u);
 }
 
 TEST(Protocol, Spawn) {
@@ -257,8 +268,8 @@ TEST(Protocol, DeepNestingIsRefusedWithoutRecursion) {
       "{\"op\":\"scene\",\"scene\":" + std::string(200000, '[') + std::string(200000, ']') + "}";
   expect_error(deep, ErrorCode::bad_json, "");
   // Brackets inside strings do not count.
-  const std::string in_string = R"({"op":"scene","name":")" + std::string(200, '[') + "\"}";
-  EXPECT_EQ(parse_as<SceneOp>(in_string).source.name.size(), 200u);
+  const std::string in_string = R"({"op":"hello","name":")" + std::string(60, '[') + "\"}";
+  EXPECT_EQ(parse_as<HelloOp>(in_string).name.size(), 60u);
 }
 
 TEST(Protocol, OversizedMessagesAreRefused) {

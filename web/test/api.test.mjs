@@ -4,11 +4,12 @@
 
 import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import WebSocket from 'ws';
-import { Client as BaseClient, httpRequest, startServer, stopServer, until } from '../support/wheg.mjs';
+import { Client as BaseClient, httpRequest, repoRoot, startServer, stopServer, until, whegBin } from '../support/wheg.mjs';
 
 // Every client a test opens is closed after it, passed or failed, so that a failing test
 // does not leave control held for the next ones.
@@ -316,6 +317,65 @@ test('scene by name and inline, spawn and remove', async () => {
 
   assert.equal((await c.request('scene', { name: 'flat' }, 20000)).result.scene, 'flat');
   await c.close();
+});
+
+test('scenes over the API: names of the scenes folder only, inline meshes by name, and caps', async () => {
+  const c = await controller();
+  const refusedNames = ['/etc/passwd', '../../../etc/passwd', 'flat.json', path.join(repoRoot, 'assets', 'scenes', 'flat.json'), 'x'.repeat(65)];
+  for (const name of refusedNames) {
+    const r = await c.request('scene', { name }, 20000);
+    assertError(r, 'bad_value', 'name');
+    assert.match(r.error.message, /scene name/);
+  }
+  assertError(await c.request('scene', { name: 'no-such-scene' }, 20000), 'rejected', 'name');
+
+  const meshScene = (file) => ({ name: 'api-mesh', terrain: { type: 'flat' }, obstacles: [{ type: 'mesh', file, position_m: [1, 0] }] });
+  for (const file of ['/etc/passwd', '../meshes/ramp.obj', path.join(repoRoot, 'assets', 'meshes', 'ramp.obj'), 'x/ramp.obj', '..']) {
+    const r = await c.request('scene', { scene: meshScene(file) }, 20000);
+    assertError(r, 'rejected', 'scene.obstacles[0].file');
+    assert.match(r.error.message, /meshes folder by name/);
+  }
+  const absentMesh = await c.request('scene', { scene: meshScene('passwd') }, 20000);
+  assertError(absentMesh, 'rejected', 'scene.obstacles[0].file');
+  assert.doesNotMatch(absentMesh.error.message, /\//, 'no path in the answer');
+  const ramp = await c.request('scene', { scene: meshScene('ramp.obj') }, 20000);
+  assert.equal(ramp.ok, true, JSON.stringify(ramp));
+
+  const rocks = (count) => ({ type: 'rocks', count, area_min_m: [0.5, -0.5], area_max_m: [3, 0.5] });
+  const tooManyRocks = await c.request('scene', { scene: { name: 'r', obstacles: [rocks(300), rocks(201)] } }, 20000);
+  assertError(tooManyRocks, 'rejected', 'scene.obstacles');
+  assert.match(tooManyRocks.error.message, /501 rocks.*at most 500/);
+  const box = (i) => ({ type: 'box', position_m: [1 + 0.1 * (i % 20), -1 + 0.1 * Math.floor(i / 20)], size_m: [0.05, 0.05, 0.02] });
+  const boxes = (n) => ({ name: 'boxes', obstacles: Array.from({ length: n }, (_, i) => box(i)) });
+  const tooManyBoxes = await c.request('scene', { scene: boxes(257) }, 20000);
+  assertError(tooManyBoxes, 'rejected', 'scene.obstacles');
+  assert.match(tooManyBoxes.error.message, /0 to 256/);
+  assert.equal((await c.request('scene', { scene: boxes(255) }, 20000)).ok, true);
+  const last = await c.request('spawn', { kind: 'box', p: [4, 0, 0], size: [0.1, 0.1, 0.1] }, 20000);
+  assert.equal(last.ok, true, JSON.stringify(last));
+  const over = await c.request('spawn', { kind: 'box', p: [4, 1, 0], size: [0.1, 0.1, 0.1] }, 20000);
+  assertError(over, 'rejected', 'kind');
+  assert.match(over.error.message, /256/);
+  assert.equal((await c.request('scene', { name: 'flat' }, 20000)).ok, true);
+  await c.close();
+});
+
+test('a scene file over 1 MiB or a mesh over the triangle cap is refused on the command line too', () => {
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'wheg-caps-'));
+  try {
+    const faces = Array.from({ length: 100001 }, () => 'f 1 2 3').join('\n');
+    writeFileSync(path.join(dir, 'big.obj'), `v 0 0 0\nv 1 0 0\nv 0 1 0\n${faces}\n`);
+    writeFileSync(path.join(dir, 'mesh.json'), JSON.stringify({ name: 'm', obstacles: [{ type: 'mesh', file: 'big.obj' }] }));
+    const mesh = spawnSync(whegBin, ['sim', '--scene', path.join(dir, 'mesh.json'), '--duration', '0.1'], { encoding: 'utf8' });
+    assert.notEqual(mesh.status, 0);
+    assert.match(mesh.stderr, /obstacles\[0\]\.file: the scene's meshes have 100001 triangles; at most 100000/);
+    writeFileSync(path.join(dir, 'huge.json'), JSON.stringify({ name: 'h', summary: 'x'.repeat(1 << 20) }));
+    const huge = spawnSync(whegBin, ['sim', '--scene', path.join(dir, 'huge.json'), '--duration', '0.1'], { encoding: 'utf8' });
+    assert.notEqual(huge.status, 0);
+    assert.match(huge.stderr, /huge\.json: the scene file has \d+ bytes; at most 1048576/);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
 });
 
 test('get status, scene, robot, controllers and scenes', async () => {

@@ -38,6 +38,8 @@ inline constexpr double kMaxYawRad = 6.2831853071795865;
 inline constexpr std::size_t kMaxNameChars = 64;
 inline constexpr std::size_t kMaxTokenChars = 256;
 inline constexpr std::size_t kMaxSceneNameChars = 256;
+// A scene op's name: [A-Za-z0-9_-]{1,64}, a scene of the asset scenes folder; never a path.
+inline constexpr std::size_t kMaxSceneNameShapeChars = 64;
 inline constexpr std::size_t kMaxFileChars = 128;
 inline constexpr std::size_t kMaxParams = 64;
 inline constexpr std::size_t kMaxIdChars = 64;
