@@ -273,7 +273,7 @@ def analyse_climb(rows, g):
     else:
         out["top_window_s"] = None
         out["top_window_end"] = reason
-        out["top_window_length_s"] = rows[end][0] - rows[top][0]
+        out["top_window_length_s"] = None
         out["speed_on_top_m_s"] = None
         out["wheel_height_above_top_m"] = None
         out["wheel_height_above_top_min_m"] = None
