@@ -9,3 +9,5 @@ foreach(folder core robot controllers engine scenarios hardware net app sessions
 endforeach()
 add_test(NAME docs_fact_citations COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/docs/check_fact_citations.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_fact_citations PROPERTIES LABELS unit)
+add_test(NAME scripts_authors_logs COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/scripts/test_authors_logs.py)
+set_tests_properties(scripts_authors_logs PROPERTIES LABELS unit)
