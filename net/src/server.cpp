@@ -35,6 +35,7 @@
 #pragma GCC diagnostic pop
 
 #include <wheg/net/dispatcher.hpp>
+#include <wheg/net/http_limits.hpp>
 #include <wheg/net/protocol.hpp>
 #include <wheg/net/request_guard.hpp>
 #include <wheg/net/server.hpp>
@@ -58,6 +59,11 @@ constexpr std::size_t kReadChunkBytes = 64 * 1024;
 constexpr std::size_t kTelemetrySlots = 3;  // state, controller, contacts
 constexpr auto kHousekeepingPeriod = std::chrono::milliseconds(100);
 constexpr auto kIdleTimeout = std::chrono::seconds(60);
+constexpr HttpLimits kHttpLimits{};
+// After refusing a request that was not read to its end, what the client still sends is
+// read and dropped for this long (or up to this many bytes) before closing.
+constexpr auto kLingerTime = std::chrono::seconds(1);
+constexpr std::size_t kLingerBytes = std::size_t{1} << 20;
 
 std::string_view view(beast::string_view text) {
   return {text.data(), text.size()};
@@ -508,8 +514,8 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
  private:
   void do_read() {
     parser_.emplace();
-    parser_->header_limit(16 * 1024);
-    parser_->body_limit(64 * 1024);
+    parser_->header_limit(static_cast<std::uint32_t>(kHttpLimits.header_bytes));
+    parser_->body_limit(kHttpLimits.body_bytes);
     stream_.expires_after(shared_.config.http_timeout);
     http::async_read(
         stream_, buffer_, *parser_,
@@ -522,8 +528,18 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
       return;
     }
-    if (ec) return;  // timeout, reset, or a request past the limits: just close
+    if (const HttpOverflow overflow = overflow_of(ec); overflow != HttpOverflow::none) {
+      ++shared_.counters.http_requests;
+      refuse_oversized(overflow);
+      return;
+    }
+    if (ec) return;  // timeout, reset, or not HTTP: just close
     ++shared_.counters.http_requests;
+    if (const auto target = view(parser_->get().target());
+        check_target(target, kHttpLimits) != HttpOverflow::none) {
+      refuse_oversized(HttpOverflow::target);
+      return;
+    }
     http::request<http::string_body> request = parser_->release();
     // Every route: a page reached through a name that resolves here (DNS rebinding) is not.
     if (const auto reason = refuse_host(shared_.policy, view(request[http::field::host]))) {
@@ -536,6 +552,48 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       return;
     }
     serve(request);
+  }
+
+  // Which limit a failed read passed, from the parser's error and the head it had so far.
+  HttpOverflow overflow_of(beast::error_code ec) const {
+    if (ec == http::error::body_limit) return HttpOverflow::body;
+    if (ec != http::error::header_limit) return HttpOverflow::none;
+    const auto data = buffer_.cdata();
+    return classify_long_head(std::string_view(static_cast<const char*>(data.data()), data.size()),
+                              kHttpLimits);
+  }
+
+  // 414, 431 or 413 with the limit, then the connection ends (the rest of the request is
+  // not worth reading, and its end cannot be found reliably).
+  void refuse_oversized(HttpOverflow overflow) {
+    const HttpRefusal refusal = refusal_for(overflow, kHttpLimits);
+    http::response<http::string_body> response{static_cast<http::status>(refusal.status), 11};
+    response.set(http::field::server, "wheg");
+    response.set(http::field::content_type, "text/plain; charset=utf-8");
+    response.set("X-Content-Type-Options", "nosniff");
+    response.keep_alive(false);
+    response.body() = refusal.body;
+    response.prepare_payload();
+    linger_ = true;
+    send(std::move(response));
+  }
+
+  // Closing a socket with unread bytes sends a TCP reset, and a reset can destroy the answer
+  // before the client reads it; so stop sending, and drop what still comes for a moment.
+  void linger() {
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    stream_.expires_after(kLingerTime);
+    drain(0);
+  }
+
+  void drain(std::size_t dropped) {
+    buffer_.clear();
+    stream_.async_read_some(
+        buffer_.prepare(kReadChunkBytes),
+        [self = shared_from_this(), dropped](beast::error_code ec, std::size_t n) {
+          if (!ec && dropped + n < kLingerBytes) self->drain(dropped + n);
+        });
   }
 
   static bool offers_subprotocol(const http::request<http::string_body>& request) {
@@ -730,6 +788,10 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   void on_write(bool close, beast::error_code ec) {
     response_.reset();
     if (ec) return;
+    if (linger_) {
+      linger();
+      return;
+    }
     if (close || shared_.stopping) {
       beast::error_code ignored;
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
@@ -743,6 +805,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  // the response being written
+  bool linger_ = false;             // the request was refused unread: linger after the answer
 };
 
 Expected<AccessPolicy> make_policy(const ServerConfig& config) {

@@ -470,6 +470,47 @@ TEST_F(ServerTest, StaticFiles) {
   EXPECT_EQ(testing::http_request(port_, "GET", "/%zz").status, 400);
 }
 
+// Finding 10: past a limit the client gets an answer naming it (and then the connection
+// ends), not a reset; before, the exchange never completed (ok false, status 0).
+TEST_F(ServerTest, OversizedRequestsAreAnsweredWithTheirLimit) {
+  start();
+  struct Case {
+    const char* what;
+    std::string method;
+    std::string target;
+    std::string body;
+    testing::Headers headers;
+    int status;
+    const char* limit;
+  };
+  testing::Headers many;
+  for (int i = 0; i < 40; ++i)
+    many.emplace_back("X-Field-" + std::to_string(i), std::string(500, 'f'));
+  const std::vector<Case> cases = {
+      {"a 10 KiB URL", "GET", "/" + std::string(10 * 1024, 'u'), "", {}, 414, "8192"},
+      {"a 40 KiB URL", "GET", "/?q=" + std::string(40 * 1024, 'u'), "", {}, 414, "8192"},
+      {"a 20 KiB header", "GET", "/", "", {{"X-Pad", std::string(20 * 1024, 'p')}}, 431, "16384"},
+      {"40 headers of 500 bytes", "GET", "/", "", many, 431, "16384"},
+      {"a 100 KiB body", "POST", "/", std::string(100 * 1024, 'b'), {}, 413, "65536"},
+      {"a 2 MiB body", "POST", "/data/x.csv", std::string(2 << 20, 'b'), {}, 413, "65536"},
+  };
+  for (const auto& test : cases) {
+    const auto r = testing::http_request(port_, test.method, test.target, test.body, test.headers);
+    EXPECT_TRUE(r.ok) << test.what << ": no answer";
+    EXPECT_EQ(r.status, test.status) << test.what;
+    EXPECT_NE(r.body.find(test.limit), std::string::npos) << test.what << ": " << r.body;
+  }
+  // Just under the limits is served; and the server goes on.
+  EXPECT_EQ(testing::http_request(port_, "GET", "/?q=" + std::string(8000, 'u')).status, 200);
+  EXPECT_EQ(
+      testing::http_request(port_, "GET", "/", "", {{"X-Pad", std::string(15000, 'p')}}).status,
+      200);
+  EXPECT_EQ(testing::http_request(port_, "POST", "/", std::string(60 * 1024, 'b')).status, 405);
+  auto c = client();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->request({{"op", "get"}, {"what", "status"}})["ok"], true);
+}
+
 TEST_F(ServerTest, RecordingsAreDownloadsFromTheDataFolderOnly) {
   ServerConfig config;
   config.data_root = base_ / "data";
