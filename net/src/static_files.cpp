@@ -57,6 +57,18 @@ bool is_within(const fs::path& outer, const fs::path& inner) {
   return true;
 }
 
+// True when `link` is a symlink whose target lies outside `real_root`, whether or not the
+// target exists (a folder link out of the root is refused even where nothing is behind it).
+bool links_outside(const fs::path& real_root, const fs::path& link) {
+  std::error_code ec;
+  if (!fs::is_symlink(link, ec)) return false;
+  fs::path target = fs::read_symlink(link, ec);
+  if (ec) return true;
+  if (target.is_relative()) target = link.parent_path() / target;
+  const fs::path real = fs::weakly_canonical(target, ec);
+  return ec || !is_within(real_root, real);
+}
+
 }  // namespace
 
 StaticLookup resolve_static_path(const fs::path& root, std::string_view target) {
@@ -90,9 +102,17 @@ StaticLookup resolve_static_path(const fs::path& root, std::string_view target) 
   std::error_code ec;
   const fs::path real_root = fs::canonical(root, ec);
   if (ec) return refuse(Result::not_found, "no web root");
+  // Each step is checked before anything below it is looked up: a link out of the root is a
+  // 403 as documented, not a 404 for what is missing behind it.
   fs::path path = real_root;
-  for (const auto& segment : segments) path /= segment;
-  if (fs::is_directory(path, ec)) path /= "index.html";
+  for (const auto& segment : segments) {
+    path /= segment;
+    if (links_outside(real_root, path)) return refuse(Result::forbidden, "outside the web root");
+  }
+  if (fs::is_directory(path, ec)) {
+    path /= "index.html";
+    if (links_outside(real_root, path)) return refuse(Result::forbidden, "outside the web root");
+  }
 
   const fs::path real = fs::canonical(path, ec);
   if (ec) return refuse(Result::not_found, "no such file");

@@ -511,6 +511,27 @@ TEST_F(ServerTest, OversizedRequestsAreAnsweredWithTheirLimit) {
   EXPECT_EQ(c->request({{"op", "get"}, {"what", "status"}})["ok"], true);
 }
 
+// Finding 10: a folder (or file) link out of the web root is a 403, as docs/api.md says,
+// whether or not something is behind it; links within the root are served.
+TEST_F(ServerTest, SymlinksOutOfTheWebRootAreForbidden) {
+  fs::create_directories(base_ / "outside" / "sub");
+  std::ofstream(base_ / "outside" / "page.html") << "outside";
+  fs::create_directory_symlink(base_ / "outside", base_ / "web" / "out");
+  fs::create_symlink(base_ / "nothing.txt", base_ / "web" / "dangling.txt");
+  fs::create_directory_symlink(base_ / "web" / "js", base_ / "web" / "scripts");
+  start();
+  for (const auto* target :
+       {"/out", "/out/", "/out/page.html", "/out/missing.html", "/out/sub/", "/dangling.txt"}) {
+    const auto r = testing::http_request(port_, "GET", target);
+    EXPECT_EQ(r.status, 403) << target;
+    EXPECT_NE(r.body.find("outside the web root"), std::string::npos) << target << ": " << r.body;
+  }
+  const auto inside = testing::http_request(port_, "GET", "/scripts/app.js");
+  EXPECT_EQ(inside.status, 200);
+  EXPECT_EQ(inside.body, "export const x = 1;");
+  EXPECT_EQ(testing::http_request(port_, "GET", "/scripts/missing.js").status, 404);
+}
+
 TEST_F(ServerTest, RecordingsAreDownloadsFromTheDataFolderOnly) {
   ServerConfig config;
   config.data_root = base_ / "data";

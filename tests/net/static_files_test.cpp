@@ -74,6 +74,26 @@ TEST_F(StaticFiles, TraversalIsRefused) {
   EXPECT_EQ(get("/link.txt").result, Result::forbidden);  // a symlink out of the root
 }
 
+// docs/api.md: symlinks out of the root are 403, whether or not anything is behind them;
+// symlinks within the root are served.
+TEST_F(StaticFiles, SymlinksOutOfTheRootAreForbiddenWhateverIsBehindThem) {
+  fs::create_directories(base_ / "outside" / "sub");
+  write(base_ / "outside" / "page.html", "outside");
+  fs::create_directory_symlink(base_ / "outside", root_ / "out");
+  fs::create_directory_symlink("../outside", root_ / "relative-out");
+  fs::create_symlink(base_ / "nowhere.txt", root_ / "dangling.txt");
+  fs::create_directory_symlink(root_ / "js", root_ / "scripts");
+  fs::create_symlink("app.js", root_ / "js" / "alias.js");
+  for (const auto* target :
+       {"/out", "/out/", "/out/page.html", "/out/missing.html", "/out/sub/", "/out/sub/x",
+        "/relative-out/page.html", "/relative-out/nothing", "/dangling.txt"}) {
+    EXPECT_EQ(get(target).result, Result::forbidden) << target;
+  }
+  EXPECT_EQ(get("/scripts/app.js").result, Result::found);
+  EXPECT_EQ(get("/js/alias.js").file, fs::canonical(root_ / "js" / "app.js"));
+  EXPECT_EQ(get("/scripts/missing.js").result, Result::not_found);
+}
+
 TEST_F(StaticFiles, MalformedTargetsAreBadRequests) {
   EXPECT_EQ(get("").result, Result::bad_request);
   EXPECT_EQ(get("index.html").result, Result::bad_request);
