@@ -3,8 +3,9 @@
 // session's snapshots and events out. The only translation unit that includes Beast.
 //
 // Each connection runs on its own strand. The pump runs on another strand and only posts to
-// the connections; the worker thread runs the session calls that may block and posts the
-// replies back. So a connection's state is only ever touched on its strand.
+// the connections; two worker threads (the control holder's, everyone else's) run the
+// session calls that may block and post the replies back. So a connection's state is only
+// ever touched on its strand.
 
 #include <algorithm>
 #include <array>
@@ -39,6 +40,7 @@
 #include <wheg/net/protocol.hpp>
 #include <wheg/net/request_guard.hpp>
 #include <wheg/net/server.hpp>
+#include <wheg/net/slow_requests.hpp>
 #include <wheg/net/static_files.hpp>
 
 namespace wheg::net {
@@ -120,24 +122,28 @@ class WsConnection;
 
 // Everything the connections share; owned by Server::Impl and outliving every connection.
 struct Shared {
-  Shared(Session& s, ServerConfig c, asio::thread_pool& w)
+  Shared(Session& s, ServerConfig c, asio::thread_pool& holder, asio::thread_pool& watchers)
       : session(s),
         config(std::move(c)),
         dispatcher(s, config.token,
                    config.data_root.empty() ? std::string() : std::string(kDataPrefix),
                    config.control_lease),
-        worker(w) {}
+        slow_gate(SlowRequestLimits{config.max_pending_worker_ops, config.max_pending_per_client}),
+        holder_worker(holder),
+        watcher_worker(watchers) {}
 
   Session& session;
   const ServerConfig config;
   Dispatcher dispatcher;
   AccessPolicy policy;  // set by Server::start() before any connection
-  asio::thread_pool& worker;
+  SlowRequestGate slow_gate;
+  // Slow requests run here, the control holder's apart from everyone else's (finding 9).
+  asio::thread_pool& holder_worker;
+  asio::thread_pool& watcher_worker;
   Counters counters;
   std::atomic<bool> stopping{false};
   std::atomic<std::size_t> open_connections{0};
   std::atomic<std::size_t> open_websockets{0};
-  std::atomic<std::size_t> pending_worker_ops{0};
   std::atomic<std::uint64_t> next_client_id{1};
 
   std::mutex mutex;
@@ -304,20 +310,7 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     Parsed parsed = parse_request(text);
     const auto now = Clock::now();
     if (parsed.ok() && Dispatcher::needs_worker(*parsed.request)) {
-      if (shared_.pending_worker_ops.load() >= shared_.config.max_pending_worker_ops) {
-        enqueue(std::make_shared<const std::string>(
-                    encode_error(parsed.id, parsed.op,
-                                 ProtocolError{ErrorCode::busy, "too many requests waiting", ""})),
-                -1);
-        return;
-      }
-      ++shared_.pending_worker_ops;
-      asio::post(shared_.worker, [self = shared_from_this(), parsed = std::move(parsed), now] {
-        auto reply = std::make_shared<const std::string>(
-            self->shared_.dispatcher.handle(self->id_, parsed, nullptr, now));
-        --self->shared_.pending_worker_ops;
-        asio::post(self->ws_.get_executor(), [self, reply] { self->enqueue(reply, -1); });
-      });
+      run_slow(std::move(parsed), now);
       return;
     }
     auto reply =
@@ -335,6 +328,25 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
       }
     }
     enqueue(std::move(reply), -1);
+  }
+
+  // On a worker: the control holder's lane, or the watchers' (busy when its caps are full).
+  void run_slow(Parsed parsed, Clock::time_point now) {
+    const bool holder = shared_.dispatcher.control_holder() == id_;
+    const auto lane = shared_.slow_gate.enter(id_, holder);
+    if (!lane) {
+      enqueue(std::make_shared<const std::string>(encode_error(
+                  parsed.id, parsed.op, ProtocolError{ErrorCode::busy, lane.error().message, ""})),
+              -1);
+      return;
+    }
+    auto& worker = *lane == SlowLane::holder ? shared_.holder_worker : shared_.watcher_worker;
+    asio::post(worker, [self = shared_from_this(), parsed = std::move(parsed), now, l = *lane] {
+      auto reply = std::make_shared<const std::string>(
+          self->shared_.dispatcher.handle(self->id_, parsed, nullptr, now));
+      self->shared_.slow_gate.leave(self->id_, l);
+      asio::post(self->ws_.get_executor(), [self, reply] { self->enqueue(reply, -1); });
+    });
   }
 
   void on_pulse(const Pulse& pulse) {
@@ -831,14 +843,15 @@ Expected<AccessPolicy> make_policy(const ServerConfig& config) {
 struct Server::Impl {
   Impl(Session& session, ServerConfig config)
       : acceptor(asio::make_strand(ioc)), pump_timer(asio::make_strand(ioc)) {
-    shared = std::make_unique<Shared>(session, std::move(config), worker);
+    shared = std::make_unique<Shared>(session, std::move(config), holder_worker, watcher_worker);
   }
 
   // Declaration order is destruction order reversed: the connections that the io_context
   // and the worker still own when they are destroyed refer to `shared`, so it goes last.
   std::unique_ptr<Shared> shared;
   asio::io_context ioc;
-  asio::thread_pool worker{1};
+  asio::thread_pool holder_worker{1};
+  asio::thread_pool watcher_worker{1};
   tcp::acceptor acceptor;
   asio::steady_timer pump_timer;
   std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
@@ -1016,8 +1029,10 @@ void Server::stop() {
   im.ioc.stop();
   for (auto& thread : im.threads) thread.join();
   im.threads.clear();
-  im.worker.stop();
-  im.worker.join();
+  for (auto* worker : {&im.holder_worker, &im.watcher_worker}) {
+    worker->stop();
+    worker->join();
+  }
   im.shared->log("stopped");
 }
 

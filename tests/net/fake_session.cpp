@@ -300,6 +300,7 @@ Status FakeSession::remove(std::string_view obstacle_id) {
 }
 
 std::string FakeSession::scene_json() const {
+  if (options_.scene_json_delay.count() > 0) std::this_thread::sleep_for(options_.scene_json_delay);
   const std::lock_guard lock(mutex_);
   nlohmann::json scene;
   scene["name"] = scene_;

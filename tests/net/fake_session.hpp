@@ -24,8 +24,9 @@ struct FakeSessionOptions {
   double period_s = 0.02;  // 50 Hz, as the paper
   std::size_t parts = 49;  // chassis, 8 hubs, 20 arcs, 20 links
   std::size_t contacts = 4;
-  bool run_loop = true;                        // false: tick only through tick_once()
-  std::chrono::milliseconds slow_op_delay{0};  // load_scene takes this long
+  bool run_loop = true;                           // false: tick only through tick_once()
+  std::chrono::milliseconds slow_op_delay{0};     // load_scene takes this long
+  std::chrono::milliseconds scene_json_delay{0};  // scene_json (get scene) takes this long
 };
 
 class FakeSession final : public Session, public SimulationControl {

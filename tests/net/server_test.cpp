@@ -532,6 +532,68 @@ TEST_F(ServerTest, SymlinksOutOfTheWebRootAreForbidden) {
   EXPECT_EQ(testing::http_request(port_, "GET", "/scripts/missing.js").status, 404);
 }
 
+// Finding 9: watchers flooding slow requests as fast as they can get "busy" themselves, but
+// every request of the control holder is answered, promptly; before, the holder's were
+// refused "busy" or waited behind the watchers'.
+TEST_F(ServerTest, WatchersFloodingSlowRequestsNeverDelayTheHolder) {
+  FakeSessionOptions options;
+  options.scene_json_delay = 20ms;  // each get scene holds a worker this long
+  start({}, options);
+  auto holder = controller();
+  ASSERT_TRUE(holder);
+  constexpr int kWatchers = 4;
+  std::vector<std::unique_ptr<WsClient>> watchers;
+  for (int i = 0; i < kWatchers; ++i) {
+    watchers.push_back(client());
+    ASSERT_TRUE(watchers.back());
+  }
+  std::atomic<bool> flooding{true};
+  std::vector<std::thread> floods;
+  for (auto& watcher : watchers) {
+    floods.emplace_back([&flooding, w = watcher.get()] {
+      std::size_t sent = 0;
+      while (flooding) {
+        // As fast as the server answers: never more than 100 requests in flight.
+        if (sent > w->received_total() + 100) {
+          std::this_thread::sleep_for(1ms);
+          continue;
+        }
+        w->send_json({{"op", "get"}, {"what", "scene"}, {"id", std::to_string(sent++)}});
+      }
+    });
+  }
+  std::this_thread::sleep_for(300ms);  // the watchers' lane is full by now
+  using Clock = std::chrono::steady_clock;
+  Clock::duration slowest{};
+  for (int i = 0; i < 30; ++i) {
+    const Json request = i % 3 == 0
+                             ? Json{{"op", "sim"}, {"action", i % 2 == 0 ? "pause" : "resume"}}
+                         : i % 3 == 1 ? Json{{"op", "controller"}, {"name", "hopf"}}
+                                      : Json{{"op", "get"}, {"what", "controllers"}};
+    const auto t0 = Clock::now();
+    const Json reply = holder->request(request);
+    slowest = std::max(slowest, Clock::now() - t0);
+    EXPECT_EQ(reply["ok"], true) << i << ": " << reply;
+  }
+  flooding = false;
+  for (auto& t : floods) t.join();
+  const double slowest_ms = std::chrono::duration<double, std::milli>(slowest).count();
+  RecordProperty("holder_slowest_reply_ms", std::to_string(slowest_ms));
+  // A get scene takes 20 ms; waiting behind the watchers' 64 would take over a second.
+  EXPECT_LT(slowest_ms, 250.0);
+  int busy = 0;
+  int answered = 0;
+  for (auto& watcher : watchers) {
+    for (const auto& r : watcher->take_all()) {
+      if (!is_op(r.message, "reply")) continue;
+      if (r.message["ok"] == true) ++answered;
+      if (r.message["ok"] == false && r.message["error"]["code"] == "busy") ++busy;
+    }
+  }
+  EXPECT_GT(busy, 0);      // the flood did fill the watchers' lane
+  EXPECT_GT(answered, 0);  // and was served as far as it goes
+}
+
 TEST_F(ServerTest, RecordingsAreDownloadsFromTheDataFolderOnly) {
   ServerConfig config;
   config.data_root = base_ / "data";

@@ -2,9 +2,11 @@
 // HTTP static files and the wheg.v1 websocket API on one port, in front of a Session.
 // Boost.Beast stays inside net/src/server.cpp: including this header costs nothing.
 //
-// Threads: `io_threads` run all sockets (one strand per connection); one worker thread runs
+// Threads: `io_threads` run all sockets (one strand per connection); two worker threads run
 // the session calls that may block (scene, controller, sim, spawn, remove, record, get of
-// anything but status); a timer fans the session's snapshots and events out to subscribers.
+// anything but status), one for the control holder's and one for everyone else's, so that
+// watchers never delay the operator; a timer fans the session's snapshots and events out to
+// subscribers.
 // Nothing here runs on, or waits for, the session's loop thread.
 
 #include <chrono>
@@ -52,8 +54,11 @@ struct ServerConfig {
   std::chrono::milliseconds http_timeout{30000};
   std::chrono::milliseconds handshake_timeout{10000};
   std::chrono::milliseconds close_timeout{1000};  // stop(): time given to close handshakes
-  std::size_t max_pending_worker_ops = 64;        // more get a "busy" error
-  int socket_send_buffer_bytes = 0;               // 0: the system's default (tests shrink it)
+  // Slow requests (run on a worker) waiting or running: per lane (the control holder's, the
+  // watchers'), and per watcher; more get a "busy" error.
+  std::size_t max_pending_worker_ops = 64;
+  std::size_t max_pending_per_client = 16;
+  int socket_send_buffer_bytes = 0;  // 0: the system's default (tests shrink it)
 
   // Called from I/O threads for notable happenings (bind, disconnects); may be empty.
   std::function<void(std::string_view)> log;
