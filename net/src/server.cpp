@@ -3,8 +3,9 @@
 // session's snapshots and events out. The only translation unit that includes Beast.
 //
 // Each connection runs on its own strand. The pump runs on another strand and only posts to
-// the connections; the worker thread runs the session calls that may block and posts the
-// replies back. So a connection's state is only ever touched on its strand.
+// the connections; two worker threads (the control holder's, everyone else's) run the
+// session calls that may block and post the replies back. So a connection's state is only
+// ever touched on its strand.
 
 #include <algorithm>
 #include <array>
@@ -35,9 +36,11 @@
 #pragma GCC diagnostic pop
 
 #include <wheg/net/dispatcher.hpp>
+#include <wheg/net/http_limits.hpp>
 #include <wheg/net/protocol.hpp>
 #include <wheg/net/request_guard.hpp>
 #include <wheg/net/server.hpp>
+#include <wheg/net/slow_requests.hpp>
 #include <wheg/net/static_files.hpp>
 
 namespace wheg::net {
@@ -58,6 +61,11 @@ constexpr std::size_t kReadChunkBytes = 64 * 1024;
 constexpr std::size_t kTelemetrySlots = 3;  // state, controller, contacts
 constexpr auto kHousekeepingPeriod = std::chrono::milliseconds(100);
 constexpr auto kIdleTimeout = std::chrono::seconds(60);
+constexpr HttpLimits kHttpLimits{};
+// After refusing a request that was not read to its end, what the client still sends is
+// read and dropped for this long (or up to this many bytes) before closing.
+constexpr auto kLingerTime = std::chrono::seconds(1);
+constexpr std::size_t kLingerBytes = std::size_t{1} << 20;
 
 std::string_view view(beast::string_view text) {
   return {text.data(), text.size()};
@@ -114,24 +122,28 @@ class WsConnection;
 
 // Everything the connections share; owned by Server::Impl and outliving every connection.
 struct Shared {
-  Shared(Session& s, ServerConfig c, asio::thread_pool& w)
+  Shared(Session& s, ServerConfig c, asio::thread_pool& holder, asio::thread_pool& watchers)
       : session(s),
         config(std::move(c)),
         dispatcher(s, config.token,
                    config.data_root.empty() ? std::string() : std::string(kDataPrefix),
                    config.control_lease),
-        worker(w) {}
+        slow_gate(SlowRequestLimits{config.max_pending_worker_ops, config.max_pending_per_client}),
+        holder_worker(holder),
+        watcher_worker(watchers) {}
 
   Session& session;
   const ServerConfig config;
   Dispatcher dispatcher;
   AccessPolicy policy;  // set by Server::start() before any connection
-  asio::thread_pool& worker;
+  SlowRequestGate slow_gate;
+  // Slow requests run here, the control holder's apart from everyone else's (finding 9).
+  asio::thread_pool& holder_worker;
+  asio::thread_pool& watcher_worker;
   Counters counters;
   std::atomic<bool> stopping{false};
   std::atomic<std::size_t> open_connections{0};
   std::atomic<std::size_t> open_websockets{0};
-  std::atomic<std::size_t> pending_worker_ops{0};
   std::atomic<std::uint64_t> next_client_id{1};
 
   std::mutex mutex;
@@ -298,20 +310,7 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     Parsed parsed = parse_request(text);
     const auto now = Clock::now();
     if (parsed.ok() && Dispatcher::needs_worker(*parsed.request)) {
-      if (shared_.pending_worker_ops.load() >= shared_.config.max_pending_worker_ops) {
-        enqueue(std::make_shared<const std::string>(
-                    encode_error(parsed.id, parsed.op,
-                                 ProtocolError{ErrorCode::busy, "too many requests waiting", ""})),
-                -1);
-        return;
-      }
-      ++shared_.pending_worker_ops;
-      asio::post(shared_.worker, [self = shared_from_this(), parsed = std::move(parsed), now] {
-        auto reply = std::make_shared<const std::string>(
-            self->shared_.dispatcher.handle(self->id_, parsed, nullptr, now));
-        --self->shared_.pending_worker_ops;
-        asio::post(self->ws_.get_executor(), [self, reply] { self->enqueue(reply, -1); });
-      });
+      run_slow(std::move(parsed), now);
       return;
     }
     auto reply =
@@ -329,6 +328,25 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
       }
     }
     enqueue(std::move(reply), -1);
+  }
+
+  // On a worker: the control holder's lane, or the watchers' (busy when its caps are full).
+  void run_slow(Parsed parsed, Clock::time_point now) {
+    const bool holder = shared_.dispatcher.control_holder() == id_;
+    const auto lane = shared_.slow_gate.enter(id_, holder);
+    if (!lane) {
+      enqueue(std::make_shared<const std::string>(encode_error(
+                  parsed.id, parsed.op, ProtocolError{ErrorCode::busy, lane.error().message, ""})),
+              -1);
+      return;
+    }
+    auto& worker = *lane == SlowLane::holder ? shared_.holder_worker : shared_.watcher_worker;
+    asio::post(worker, [self = shared_from_this(), parsed = std::move(parsed), now, l = *lane] {
+      auto reply = std::make_shared<const std::string>(
+          self->shared_.dispatcher.handle(self->id_, parsed, nullptr, now));
+      self->shared_.slow_gate.leave(self->id_, l);
+      asio::post(self->ws_.get_executor(), [self, reply] { self->enqueue(reply, -1); });
+    });
   }
 
   void on_pulse(const Pulse& pulse) {
@@ -508,8 +526,8 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
  private:
   void do_read() {
     parser_.emplace();
-    parser_->header_limit(16 * 1024);
-    parser_->body_limit(64 * 1024);
+    parser_->header_limit(static_cast<std::uint32_t>(kHttpLimits.header_bytes));
+    parser_->body_limit(kHttpLimits.body_bytes);
     stream_.expires_after(shared_.config.http_timeout);
     http::async_read(
         stream_, buffer_, *parser_,
@@ -522,8 +540,18 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
       return;
     }
-    if (ec) return;  // timeout, reset, or a request past the limits: just close
+    if (const HttpOverflow overflow = overflow_of(ec); overflow != HttpOverflow::none) {
+      ++shared_.counters.http_requests;
+      refuse_oversized(overflow);
+      return;
+    }
+    if (ec) return;  // timeout, reset, or not HTTP: just close
     ++shared_.counters.http_requests;
+    if (const auto target = view(parser_->get().target());
+        check_target(target, kHttpLimits) != HttpOverflow::none) {
+      refuse_oversized(HttpOverflow::target);
+      return;
+    }
     http::request<http::string_body> request = parser_->release();
     // Every route: a page reached through a name that resolves here (DNS rebinding) is not.
     if (const auto reason = refuse_host(shared_.policy, view(request[http::field::host]))) {
@@ -536,6 +564,48 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       return;
     }
     serve(request);
+  }
+
+  // Which limit a failed read passed, from the parser's error and the head it had so far.
+  HttpOverflow overflow_of(beast::error_code ec) const {
+    if (ec == http::error::body_limit) return HttpOverflow::body;
+    if (ec != http::error::header_limit) return HttpOverflow::none;
+    const auto data = buffer_.cdata();
+    return classify_long_head(std::string_view(static_cast<const char*>(data.data()), data.size()),
+                              kHttpLimits);
+  }
+
+  // 414, 431 or 413 with the limit, then the connection ends (the rest of the request is
+  // not worth reading, and its end cannot be found reliably).
+  void refuse_oversized(HttpOverflow overflow) {
+    const HttpRefusal refusal = refusal_for(overflow, kHttpLimits);
+    http::response<http::string_body> response{static_cast<http::status>(refusal.status), 11};
+    response.set(http::field::server, "wheg");
+    response.set(http::field::content_type, "text/plain; charset=utf-8");
+    response.set("X-Content-Type-Options", "nosniff");
+    response.keep_alive(false);
+    response.body() = refusal.body;
+    response.prepare_payload();
+    linger_ = true;
+    send(std::move(response));
+  }
+
+  // Closing a socket with unread bytes sends a TCP reset, and a reset can destroy the answer
+  // before the client reads it; so stop sending, and drop what still comes for a moment.
+  void linger() {
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    stream_.expires_after(kLingerTime);
+    drain(0);
+  }
+
+  void drain(std::size_t dropped) {
+    buffer_.clear();
+    stream_.async_read_some(
+        buffer_.prepare(kReadChunkBytes),
+        [self = shared_from_this(), dropped](beast::error_code ec, std::size_t n) {
+          if (!ec && dropped + n < kLingerBytes) self->drain(dropped + n);
+        });
   }
 
   static bool offers_subprotocol(const http::request<http::string_body>& request) {
@@ -730,6 +800,10 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   void on_write(bool close, beast::error_code ec) {
     response_.reset();
     if (ec) return;
+    if (linger_) {
+      linger();
+      return;
+    }
     if (close || shared_.stopping) {
       beast::error_code ignored;
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
@@ -743,6 +817,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  // the response being written
+  bool linger_ = false;             // the request was refused unread: linger after the answer
 };
 
 Expected<AccessPolicy> make_policy(const ServerConfig& config) {
@@ -768,14 +843,15 @@ Expected<AccessPolicy> make_policy(const ServerConfig& config) {
 struct Server::Impl {
   Impl(Session& session, ServerConfig config)
       : acceptor(asio::make_strand(ioc)), pump_timer(asio::make_strand(ioc)) {
-    shared = std::make_unique<Shared>(session, std::move(config), worker);
+    shared = std::make_unique<Shared>(session, std::move(config), holder_worker, watcher_worker);
   }
 
   // Declaration order is destruction order reversed: the connections that the io_context
   // and the worker still own when they are destroyed refer to `shared`, so it goes last.
   std::unique_ptr<Shared> shared;
   asio::io_context ioc;
-  asio::thread_pool worker{1};
+  asio::thread_pool holder_worker{1};
+  asio::thread_pool watcher_worker{1};
   tcp::acceptor acceptor;
   asio::steady_timer pump_timer;
   std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
@@ -953,8 +1029,10 @@ void Server::stop() {
   im.ioc.stop();
   for (auto& thread : im.threads) thread.join();
   im.threads.clear();
-  im.worker.stop();
-  im.worker.join();
+  for (auto* worker : {&im.holder_worker, &im.watcher_worker}) {
+    worker->stop();
+    worker->join();
+  }
   im.shared->log("stopped");
 }
 

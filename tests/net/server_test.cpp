@@ -470,6 +470,130 @@ TEST_F(ServerTest, StaticFiles) {
   EXPECT_EQ(testing::http_request(port_, "GET", "/%zz").status, 400);
 }
 
+// Finding 10: past a limit the client gets an answer naming it (and then the connection
+// ends), not a reset; before, the exchange never completed (ok false, status 0).
+TEST_F(ServerTest, OversizedRequestsAreAnsweredWithTheirLimit) {
+  start();
+  struct Case {
+    const char* what;
+    std::string method;
+    std::string target;
+    std::string body;
+    testing::Headers headers;
+    int status;
+    const char* limit;
+  };
+  testing::Headers many;
+  for (int i = 0; i < 40; ++i)
+    many.emplace_back("X-Field-" + std::to_string(i), std::string(500, 'f'));
+  const std::vector<Case> cases = {
+      {"a 10 KiB URL", "GET", "/" + std::string(10 * 1024, 'u'), "", {}, 414, "8192"},
+      {"a 40 KiB URL", "GET", "/?q=" + std::string(40 * 1024, 'u'), "", {}, 414, "8192"},
+      {"a 20 KiB header", "GET", "/", "", {{"X-Pad", std::string(20 * 1024, 'p')}}, 431, "16384"},
+      {"40 headers of 500 bytes", "GET", "/", "", many, 431, "16384"},
+      {"a 100 KiB body", "POST", "/", std::string(100 * 1024, 'b'), {}, 413, "65536"},
+      {"a 2 MiB body", "POST", "/data/x.csv", std::string(2 << 20, 'b'), {}, 413, "65536"},
+  };
+  for (const auto& test : cases) {
+    const auto r = testing::http_request(port_, test.method, test.target, test.body, test.headers);
+    EXPECT_TRUE(r.ok) << test.what << ": no answer";
+    EXPECT_EQ(r.status, test.status) << test.what;
+    EXPECT_NE(r.body.find(test.limit), std::string::npos) << test.what << ": " << r.body;
+  }
+  // Just under the limits is served; and the server goes on.
+  EXPECT_EQ(testing::http_request(port_, "GET", "/?q=" + std::string(8000, 'u')).status, 200);
+  EXPECT_EQ(
+      testing::http_request(port_, "GET", "/", "", {{"X-Pad", std::string(15000, 'p')}}).status,
+      200);
+  EXPECT_EQ(testing::http_request(port_, "POST", "/", std::string(60 * 1024, 'b')).status, 405);
+  auto c = client();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->request({{"op", "get"}, {"what", "status"}})["ok"], true);
+}
+
+// Finding 10: a folder (or file) link out of the web root is a 403, as docs/api.md says,
+// whether or not something is behind it; links within the root are served.
+TEST_F(ServerTest, SymlinksOutOfTheWebRootAreForbidden) {
+  fs::create_directories(base_ / "outside" / "sub");
+  std::ofstream(base_ / "outside" / "page.html") << "outside";
+  fs::create_directory_symlink(base_ / "outside", base_ / "web" / "out");
+  fs::create_symlink(base_ / "nothing.txt", base_ / "web" / "dangling.txt");
+  fs::create_directory_symlink(base_ / "web" / "js", base_ / "web" / "scripts");
+  start();
+  for (const auto* target :
+       {"/out", "/out/", "/out/page.html", "/out/missing.html", "/out/sub/", "/dangling.txt"}) {
+    const auto r = testing::http_request(port_, "GET", target);
+    EXPECT_EQ(r.status, 403) << target;
+    EXPECT_NE(r.body.find("outside the web root"), std::string::npos) << target << ": " << r.body;
+  }
+  const auto inside = testing::http_request(port_, "GET", "/scripts/app.js");
+  EXPECT_EQ(inside.status, 200);
+  EXPECT_EQ(inside.body, "export const x = 1;");
+  EXPECT_EQ(testing::http_request(port_, "GET", "/scripts/missing.js").status, 404);
+}
+
+// Finding 9: watchers flooding slow requests as fast as they can get "busy" themselves, but
+// every request of the control holder is answered, promptly; before, the holder's were
+// refused "busy" or waited behind the watchers'.
+TEST_F(ServerTest, WatchersFloodingSlowRequestsNeverDelayTheHolder) {
+  FakeSessionOptions options;
+  options.scene_json_delay = 20ms;  // each get scene holds a worker this long
+  start({}, options);
+  auto holder = controller();
+  ASSERT_TRUE(holder);
+  constexpr int kWatchers = 4;
+  std::vector<std::unique_ptr<WsClient>> watchers;
+  for (int i = 0; i < kWatchers; ++i) {
+    watchers.push_back(client());
+    ASSERT_TRUE(watchers.back());
+  }
+  std::atomic<bool> flooding{true};
+  std::vector<std::thread> floods;
+  for (auto& watcher : watchers) {
+    floods.emplace_back([&flooding, w = watcher.get()] {
+      std::size_t sent = 0;
+      while (flooding) {
+        // As fast as the server answers: never more than 100 requests in flight.
+        if (sent > w->received_total() + 100) {
+          std::this_thread::sleep_for(1ms);
+          continue;
+        }
+        w->send_json({{"op", "get"}, {"what", "scene"}, {"id", std::to_string(sent++)}});
+      }
+    });
+  }
+  std::this_thread::sleep_for(300ms);  // the watchers' lane is full by now
+  using Clock = std::chrono::steady_clock;
+  Clock::duration slowest{};
+  for (int i = 0; i < 30; ++i) {
+    const Json request = i % 3 == 0
+                             ? Json{{"op", "sim"}, {"action", i % 2 == 0 ? "pause" : "resume"}}
+                         : i % 3 == 1 ? Json{{"op", "controller"}, {"name", "hopf"}}
+                                      : Json{{"op", "get"}, {"what", "controllers"}};
+    const auto t0 = Clock::now();
+    const Json reply = holder->request(request);
+    slowest = std::max(slowest, Clock::now() - t0);
+    EXPECT_EQ(reply["ok"], true) << i << ": " << reply;
+  }
+  flooding = false;
+  for (auto& t : floods) t.join();
+  const double slowest_ms = std::chrono::duration<double, std::milli>(slowest).count();
+  RecordProperty("holder_slowest_reply_ms", std::to_string(slowest_ms));
+  // A get scene takes 20 ms; waiting behind the watchers' 64 would take over a second.
+  EXPECT_LT(slowest_ms, 250.0);
+  int busy = 0;
+  int answered = 0;
+  for (auto& watcher : watchers) {
+    for (const auto& r : watcher->take_all()) {
+      if (!is_op(r.message, "reply")) continue;
+      if (r.message["ok"] == true) ++answered;
+      if (r.message["ok"] == false && r.message["error"]["code"] == "busy") ++busy;
+    }
+  }
+  EXPECT_GT(busy, 0);      // the flood did fill the watchers' lane
+  EXPECT_GT(answered, 0);  // and was served as far as it goes
+}
+
 TEST_F(ServerTest, RecordingsAreDownloadsFromTheDataFolderOnly) {
   ServerConfig config;
   config.data_root = base_ / "data";
