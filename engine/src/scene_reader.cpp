@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 
+#include <wheg/engine/physics_override.hpp>
 #include <wheg/engine/scene.hpp>
 #include <wheg/robot/json_document.hpp>
 #include <wheg/robot/json_reader.hpp>
@@ -49,25 +50,9 @@ std::array<double, 2> pair_or(JsonReader& r, std::string_view key, std::array<do
 }
 
 PhysicsParams read_physics(JsonReader r) {
-  PhysicsParams p;
-  p.step_s = r.number_or("step_s", p.step_s, {0.0, 0.02, true, false});
-  p.gravity_m_s2 = r.number_or("gravity_m_s2", p.gravity_m_s2, Range::closed(0.0, 100.0));
-  p.erp = r.number_or("erp", p.erp, Range::closed(0.0, 1.0));
-  p.cfm = r.number_or("cfm", p.cfm, Range::closed(0.0, 1.0));
-  const std::string axle = r.choice_or("axle", "automatic", {"automatic", "hinge", "bushing"});
-  p.axle = axle == "bushing" ? AxleModel::bushing
-           : axle == "hinge" ? AxleModel::hinge
-                             : AxleModel::automatic;
-  p.axle_stiffness_n_m =
-      r.number_or("axle_stiffness_n_m", p.axle_stiffness_n_m, {0.0, 1e9, true, false});
-  p.axle_damping_n_s_m =
-      r.number_or("axle_damping_n_s_m", p.axle_damping_n_s_m, Range::closed(0.0, 1e6));
-  p.axle_tilt_stiffness_nm_rad = r.number_or("axle_tilt_stiffness_nm_rad",
-                                             p.axle_tilt_stiffness_nm_rad, {0.0, 1e9, true, false});
-  p.axle_tilt_damping_nm_s_rad = r.number_or("axle_tilt_damping_nm_s_rad",
-                                             p.axle_tilt_damping_nm_s_rad, Range::closed(0.0, 1e6));
+  const PhysicsOverride o = read_physics_override(r);
   r.reject_unknown_keys();
-  return p;
+  return o.applied_to(PhysicsParams{});
 }
 
 ContactParams read_contact(JsonReader r) {
@@ -351,6 +336,46 @@ Expected<Scene> load_scene_spec(const std::filesystem::path& asset_dir, const st
   auto file = resolve_scene(asset_dir, spec);
   if (!file) return file.error();
   return load_scene(*file);
+}
+
+PhysicsOverride read_physics_override(JsonReader& r) {
+  PhysicsOverride o;
+  auto number = [&r](std::string_view key, Range range) -> std::optional<double> {
+    if (!r.has(key)) {
+      mark_known(r, key);
+      return std::nullopt;
+    }
+    return r.number(key, range);
+  };
+  o.step_s = number("step_s", {0.0, 0.02, true, false});
+  o.gravity_m_s2 = number("gravity_m_s2", Range::closed(0.0, 100.0));
+  o.erp = number("erp", Range::closed(0.0, 1.0));
+  o.cfm = number("cfm", Range::closed(0.0, 1.0));
+  if (r.has("axle")) {
+    o.axle = parse_axle_model(r.choice("axle", {"automatic", "hinge", "bushing"}));
+  } else {
+    mark_known(r, "axle");
+  }
+  o.axle_stiffness_n_m = number("axle_stiffness_n_m", {0.0, 1e9, true, false});
+  o.axle_damping_n_s_m = number("axle_damping_n_s_m", Range::closed(0.0, 1e6));
+  o.axle_tilt_stiffness_nm_rad = number("axle_tilt_stiffness_nm_rad", {0.0, 1e9, true, false});
+  o.axle_tilt_damping_nm_s_rad = number("axle_tilt_damping_nm_s_rad", Range::closed(0.0, 1e6));
+  return o;
+}
+
+PhysicsParams PhysicsOverride::applied_to(PhysicsParams base) const {
+  base.step_s = step_s.value_or(base.step_s);
+  base.gravity_m_s2 = gravity_m_s2.value_or(base.gravity_m_s2);
+  base.erp = erp.value_or(base.erp);
+  base.cfm = cfm.value_or(base.cfm);
+  base.axle = axle.value_or(base.axle);
+  base.axle_stiffness_n_m = axle_stiffness_n_m.value_or(base.axle_stiffness_n_m);
+  base.axle_damping_n_s_m = axle_damping_n_s_m.value_or(base.axle_damping_n_s_m);
+  base.axle_tilt_stiffness_nm_rad =
+      axle_tilt_stiffness_nm_rad.value_or(base.axle_tilt_stiffness_nm_rad);
+  base.axle_tilt_damping_nm_s_rad =
+      axle_tilt_damping_nm_s_rad.value_or(base.axle_tilt_damping_nm_s_rad);
+  return base;
 }
 
 }  // namespace wheg::engine
