@@ -154,6 +154,8 @@ Expected<StaticGeometry> build_static_geometry(const Scene& scene) {
   g.ground_friction = scene.terrain.friction;
   if (scene.terrain.kind == TerrainKind::flat) {
     g.ground_plane = true;
+  } else if (scene.terrain.kind == TerrainKind::webots_uneven) {
+    g.heightfield = make_webots_uneven_heightfield(scene.terrain);
   } else {
     g.heightfield = make_fbm_heightfield(scene.terrain);
   }

@@ -67,11 +67,14 @@ struct ContactParams {
   bool operator==(const ContactParams&) const = default;
 };
 
-enum class TerrainKind { flat, fbm };
+enum class TerrainKind { flat, fbm, webots_uneven };
 
 // flat: the z = 0 plane. fbm: a seeded fractional-Brownian heightfield over a rectangle;
 // uniform when feature_m is the same along x and y, furrowed ("wavy") when the feature along
 // x is short and along y long, so that the ridges cross the direction of travel.
+// webots_uneven: Webots' UnevenTerrain (R2023b) with the same fields, so that a Webots world's
+// ground is rebuilt sample for sample (terrain.hpp); its rectangle is size_m centred on
+// translation_m, and seed and octaves are randomSeed and perlinNOctaves.
 struct TerrainSpec {
   TerrainKind kind = TerrainKind::flat;
   std::uint64_t seed = 1;
@@ -82,6 +85,10 @@ struct TerrainSpec {
   std::array<double, 2> feature_m{0.4, 0.4};  // wavelength of the first octave along x, y
   int octaves = 3;
   double friction = -1.0;  // < 0: the contact default
+  // webots_uneven only: xDimension, yDimension; size.z; translation of the grid's centre.
+  std::array<int, 2> grid_points{50, 50};
+  double height_scale_m = 5.0;
+  Vec3 translation_m{0.0, 0.0, 0.0};
   bool operator==(const TerrainSpec&) const = default;
 };
 
