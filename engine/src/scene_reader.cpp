@@ -83,12 +83,47 @@ ContactParams read_contact(JsonReader r) {
   return c;
 }
 
+Vec3 triple_or(JsonReader& r, std::string_view key, Vec3 fallback, Range range) {
+  if (!r.has(key)) {
+    mark_known(r, key);
+    return fallback;
+  }
+  const auto v = r.numbers(key, 3, range);
+  return v.size() == 3 ? Vec3{v[0], v[1], v[2]} : fallback;
+}
+
+// Webots' UnevenTerrain fields, with Webots' defaults. Seeds <= 0 are refused: Webots takes
+// the clock for them, so no run could be repeated.
+void read_webots_uneven(JsonReader& r, TerrainSpec& t) {
+  t.kind = TerrainKind::webots_uneven;
+  t.seed = static_cast<std::uint64_t>(r.integer_or("seed", 1, 1, 2'147'483'647));
+  const Vec3 size = triple_or(r, "size_m", {50.0, 50.0, 5.0}, {0.0, 1000.0, true, false});
+  t.size_m = {size[0], size[1]};
+  t.height_scale_m = size[2];
+  if (r.ok() && size[2] > 10.0) {
+    r.fail("size_m[2]",
+           "the height scale must be in (0, 10] (got " + nlohmann::json(size[2]).dump() + ")");
+  }
+  // Webots writes no grid for fewer than 3 points; 2000 x 2000 is the sample cap.
+  t.grid_points = {r.integer_or("x_dimension", 50, 3, 2000),
+                   r.integer_or("y_dimension", 50, 3, 2000)};
+  // Webots resets 10 and more to its default; 9 keeps its table look-ups in range.
+  t.octaves = r.integer_or("octaves", 3, 1, 9);
+  t.translation_m = triple_or(r, "translation_m", {0.0, 0.0, 0.0}, Range::closed(-1e4, 1e4));
+  t.centre_m = {t.translation_m[0], t.translation_m[1]};
+}
+
 TerrainSpec read_terrain(JsonReader r) {
   TerrainSpec t;
-  const std::string type = r.choice_or("type", "flat", {"flat", "fbm"});
+  const std::string type = r.choice_or("type", "flat", {"flat", "fbm", "webots_uneven"});
   t.friction = r.number_or("friction", -1.0, Range::closed(0.0, 10.0));
   if (type == "flat") {
     t.kind = TerrainKind::flat;
+    r.reject_unknown_keys();
+    return t;
+  }
+  if (type == "webots_uneven") {
+    read_webots_uneven(r, t);
     r.reject_unknown_keys();
     return t;
   }
@@ -287,7 +322,7 @@ Expected<Scene> parse_scene(std::string_view json_text, const std::filesystem::p
     }
   }
   if (root.has("start")) scene.start = read_start(root.object("start"));
-  if (root.ok() && scene.terrain.kind == TerrainKind::fbm) {
+  if (root.ok() && scene.terrain.kind != TerrainKind::flat) {
     const auto& t = scene.terrain;
     const auto& p = scene.start.position_m;
     // Half a metre of terrain around the start: the wheels and the settling need it.

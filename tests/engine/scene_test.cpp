@@ -12,9 +12,19 @@ namespace {
 const std::filesystem::path kAssets(WHEG_ASSET_DIR);
 
 TEST(Scene, EveryShippedSceneLoads) {
-  const std::vector<std::string> expected = {"flat",      "pipe-10cm", "pipe-rocks", "rocks",
-                                             "step-15cm", "uniform-1", "uniform-2",  "uniform-3",
-                                             "wavy-1",    "wavy-2",    "wavy-3"};
+  const std::vector<std::string> expected = {"flat",
+                                             "pipe-10cm",
+                                             "pipe-rocks",
+                                             "rocks",
+                                             "step-15cm",
+                                             "uniform-1",
+                                             "uniform-2",
+                                             "uniform-3",
+                                             "wavy-1",
+                                             "wavy-2",
+                                             "wavy-3",
+                                             "webots-obstacles-block",
+                                             "webots-uneven-ufrm1"};
   EXPECT_EQ(scene_names(kAssets), expected);
   for (const auto& name : expected) {
     auto s = load_scene_spec(kAssets, name);
@@ -40,6 +50,52 @@ TEST(Scene, TerrainKindsAndScales) {
   ASSERT_TRUE(flat.ok());
   EXPECT_EQ(flat->terrain.kind, TerrainKind::flat);
   EXPECT_DOUBLE_EQ(flat->contact.friction, 0.65);  // the authors' Webots arc-floor value
+}
+
+// The two Webots worlds of the authors' logged runs (authors-webots.md).
+TEST(Scene, WebotsWorldsCarryTheirUnevenTerrainFields) {
+  auto turn = load_scene_spec(kAssets, "webots-uneven-ufrm1");
+  auto block = load_scene_spec(kAssets, "webots-obstacles-block");
+  ASSERT_TRUE(turn.ok() && block.ok());
+  const TerrainSpec& t = turn->terrain;
+  EXPECT_EQ(t.kind, TerrainKind::webots_uneven);
+  EXPECT_EQ(t.seed, 13U);
+  EXPECT_EQ(t.octaves, 7);
+  EXPECT_EQ(t.grid_points, (std::array<int, 2>{50, 50}));
+  EXPECT_EQ(t.size_m, (std::array<double, 2>{5.0, 5.0}));
+  EXPECT_DOUBLE_EQ(t.height_scale_m, 0.3);
+  EXPECT_EQ(t.translation_m, (Vec3{1.68, 0.0, -0.13}));
+  EXPECT_DOUBLE_EQ(t.friction, 0.65);
+  EXPECT_DOUBLE_EQ(turn->physics.step_s, 0.005);
+  EXPECT_DOUBLE_EQ(block->terrain.height_scale_m, 0.5);
+  EXPECT_EQ(block->terrain.translation_m, (Vec3{1.68, 0.0, -0.21}));
+  ASSERT_EQ(block->obstacles.size(), 1U);
+  const ObstacleSpec& box = block->obstacles[0];
+  EXPECT_NEAR(box.base_z_m + box.size_m[2], 0.12, 1e-12);            // top of the block
+  EXPECT_NEAR(box.position_m[0] - 0.5 * box.size_m[0], 0.5, 1e-12);  // its face
+  EXPECT_FALSE(block->start.height_m.has_value());                   // arcs folded
+}
+
+TEST(Scene, WebotsUnevenDefaultsAreWebots) {
+  auto s = parse_scene(R"({"name": "w", "terrain": {"type": "webots_uneven"}})", kAssets);
+  ASSERT_TRUE(s.ok()) << s.error().describe();
+  EXPECT_EQ(s->terrain.seed, 1U);
+  EXPECT_EQ(s->terrain.octaves, 3);
+  EXPECT_EQ(s->terrain.grid_points, (std::array<int, 2>{50, 50}));
+  EXPECT_EQ(s->terrain.size_m, (std::array<double, 2>{50.0, 50.0}));
+  EXPECT_DOUBLE_EQ(s->terrain.height_scale_m, 5.0);
+}
+
+TEST(Scene, WebotsUnevenRangesAreStated) {
+  auto s =
+      parse_scene(R"({"name": "w", "terrain": {"type": "webots_uneven", "octaves": 12}})", kAssets);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().describe(), "terrain.octaves: must be an integer in [1, 9] (got 12)");
+  auto z = parse_scene(
+      R"({"name": "w", "terrain": {"type": "webots_uneven", "size_m": [5, 5, 12]}})", kAssets);
+  ASSERT_FALSE(z.ok());
+  EXPECT_EQ(z.error().describe(),
+            "terrain.size_m[2]: the height scale must be in (0, 10] (got 12.0)");
 }
 
 TEST(Scene, ResolvesNamesAndPaths) {
@@ -84,6 +140,24 @@ INSTANTIATE_TEST_SUITE_P(
                     "size_m": [100, 100]}})",
                  "terrain.resolution_m"},
         BadScene{R"({"name": "x", "terrain": {"type": "flat", "seed": 3}})", "terrain.seed"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven", "seed": 0}})",
+                 "terrain.seed"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven", "x_dimension": 2}})",
+                 "terrain.x_dimension"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven", "y_dimension": 2001}})",
+                 "terrain.y_dimension"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven", "size_m": [5, 5]}})",
+                 "terrain.size_m"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven", "size_m": [5, 0, 1]}})",
+                 "terrain.size_m[1]"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven",
+                    "translation_m": [1, 0, 2e4]}})",
+                 "terrain.translation_m[2]"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven", "resolution_m": 0.1}})",
+                 "terrain.resolution_m"},
+        BadScene{R"({"name": "x", "terrain": {"type": "webots_uneven", "size_m": [2, 2, 1]},
+                    "start": {"position_m": [0.8, 0]}})",
+                 "start"},
         BadScene{R"({"name": "x", "obstacles": [{"type": "box", "position_m": [1, 0],
                     "size_m": [1, 1, -0.1]}]})",
                  "obstacles[0].size_m[2]"},
