@@ -66,7 +66,7 @@ TEST(Scene, WebotsWorldsCarryTheirUnevenTerrainFields) {
   EXPECT_DOUBLE_EQ(t.height_scale_m, 0.3);
   EXPECT_EQ(t.translation_m, (Vec3{1.68, 0.0, -0.13}));
   EXPECT_DOUBLE_EQ(t.friction, 0.65);
-  EXPECT_DOUBLE_EQ(turn->physics.step_s, 0.005);
+  EXPECT_DOUBLE_EQ(turn->physics.step_s, 0.004);  // 5 ms creeps: the summary
   EXPECT_DOUBLE_EQ(block->terrain.height_scale_m, 0.5);
   EXPECT_EQ(block->terrain.translation_m, (Vec3{1.68, 0.0, -0.21}));
   ASSERT_EQ(block->obstacles.size(), 1U);
