@@ -3,9 +3,11 @@
 
 #include <pthread.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -16,8 +18,10 @@
 #include <wheg/hardware/can_bus.hpp>
 #include <wheg/hardware/clock.hpp>
 #include <wheg/hardware/hardware_session.hpp>
+#include <wheg/net/protocol.hpp>
 #include <wheg/net/request_guard.hpp>
 #include <wheg/net/server.hpp>
+#include <wheg/net/token.hpp>
 
 #include "command.hpp"
 
@@ -28,7 +32,8 @@ namespace hw = wheg::hardware;
 
 constexpr const char* kUsage =
     "usage: wheg serve [--backend sim|odrive] [--robot FILE|NAME] [--controller NAME]\n"
-    "                  [--params k=v,...] [--seed N] [--bind ADDR] [--port N] [--token T]\n"
+    "                  [--params k=v,...] [--seed N] [--bind ADDR] [--port N]\n"
+    "                  [--token-file PATH | --token T | --no-token]\n"
     "                  [--web DIR] [--data DIR] [--lease S] [--allow-host NAME]...\n"
     "                  [--allow-origin URL]...\n"
     "  sim (default):  [--scene FILE|NAME] [--fidelity articulated|reduced] [--rate X]\n"
@@ -39,8 +44,11 @@ constexpr const char* kUsage =
     "--backend odrive drives the real robot's eight ODrive axes over CAN instead, at 50 Hz\n"
     "(docs/hardware.md): any fault idles every axis; `sim reset` clears it and re-activates;\n"
     "scenes, obstacles and recordings are not available; --rt PRIO runs the loop SCHED_FIFO.\n"
-    "--token T: only clients that present T may take control. Recordings go to --data\n"
-    "(default ./wheg-data). SIGINT or SIGTERM stop it cleanly (odrive: every axis IDLE).\n"
+    "A token guards the API and the recordings: a random one is made at start and printed\n"
+    "in the page's URL, unless --token-file PATH (mode 600), the WHEG_TOKEN environment\n"
+    "variable or --token T (visible to other local users in /proc) gives one. --no-token\n"
+    "turns it off (not with --backend odrive nor a bind beyond loopback). Recordings go to\n"
+    "--data (default ./wheg-data). SIGINT or SIGTERM stop it cleanly (odrive: axes IDLE).\n"
     "--lease S (default 5, 0.5..600): control is released when its holder sends nothing\n"
     "for S seconds. Only Host names localhost, loopback addresses and the --bind address\n"
     "are served, and websockets only from the server's own page: --allow-host NAME and\n"
@@ -71,6 +79,85 @@ Status check_access_flags(const net::ServerConfig& config) {
   return {};
 }
 
+bool is_loopback_bind(const std::string& bind) {
+  return bind == "::1" || bind.rfind("127.", 0) == 0;
+}
+
+// Where the token comes from: at most one flag; else WHEG_TOKEN; else a fresh random one.
+struct TokenChoice {
+  std::string token;  // empty: --no-token
+  bool generated = false;
+  bool from_argv = false;
+};
+
+Expected<TokenChoice> choose_token(Args& args, const char* env_token, bool odrive,
+                                   const std::string& bind) {
+  const auto flag = args.text("token");
+  const auto file = args.text("token-file");
+  const bool none = args.present("no-token");
+  if (int{flag.has_value()} + int{file.has_value()} + int{none} > 1) {
+    return Error{"give one of --token-file, --token, --no-token", "--token"};
+  }
+  if (none) {
+    if (odrive) {
+      return Error{"refused with --backend odrive: the real robot always needs a token",
+                   "--no-token"};
+    }
+    if (!is_loopback_bind(bind)) {
+      return Error{"refused with --bind " + bind + ": beyond loopback a token is required",
+                   "--no-token"};
+    }
+    return TokenChoice{};
+  }
+  TokenChoice choice;
+  if (file) {
+    auto token = net::read_token_file(*file);
+    if (!token) return token.error();
+    choice.token = std::move(token).value();
+  } else if (flag) {
+    choice.token = *flag;
+    choice.from_argv = true;
+  } else if (env_token != nullptr && *env_token != '\0') {
+    choice.token = env_token;
+  } else {
+    auto token = net::generate_token();
+    if (!token) return token.error();
+    choice.token = std::move(token).value();
+    choice.generated = true;
+  }
+  if (choice.token.empty()) return Error{"an empty token guards nothing", "--token"};
+  if (choice.token.size() > net::kMaxTokenChars) {
+    return Error{"a token is at most " + std::to_string(net::kMaxTokenChars) + " bytes", "--token"};
+  }
+  return choice;
+}
+
+void warn_about_token(CommandContext& ctx, const TokenChoice& choice) {
+  if (choice.token.empty()) {
+    ctx.err << "wheg serve: WARNING: --no-token: every local user and program may watch, "
+               "drive and download recordings\n";
+  } else if (choice.from_argv) {
+    ctx.err << "wheg serve: note: --token is visible to other local users in "
+               "/proc/<pid>/cmdline; prefer --token-file or WHEG_TOKEN\n";
+  }
+}
+
+// The token as a query value: unreserved characters kept, the rest percent-encoded.
+std::string url_encode(const std::string& text) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (const unsigned char c : text) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  return out;
+}
+
 void warn_about_access(CommandContext& ctx, const net::ServerConfig& config) {
   for (const auto& host : config.allowed_hosts) {
     ctx.err << "wheg serve: WARNING: --allow-host " << host
@@ -81,9 +168,9 @@ void warn_about_access(CommandContext& ctx, const net::ServerConfig& config) {
             << ": pages of this origin may open the API and take control\n";
   }
   const std::string& bind = config.bind_address;
-  if (bind != "127.0.0.1" && bind != "::1" && bind.rfind("127.", 0) != 0) {
+  if (!is_loopback_bind(bind)) {
     ctx.err << "wheg serve: WARNING: --bind " << bind
-            << " is reachable from the network; use --token (docs/security.md)\n";
+            << " is reachable from the network, with no TLS (docs/security.md)\n";
   }
 }
 
@@ -122,8 +209,11 @@ int serve_until_signal(CommandContext& ctx, Running running, net::ServerConfig s
                                ? "[" + server_config.bind_address + "]"
                                : server_config.bind_address;
   const auto status = running.session->status();
-  ctx.out << "wheg serve: http://" << host << ":" << *bound << "/  (robot " << status.robot
-          << ", scene " << status.scene << ", controller " << status.controller << ")" << std::endl;
+  const std::string query =
+      server_config.token.empty() ? "" : "?token=" + url_encode(server_config.token);
+  ctx.out << "wheg serve: http://" << host << ":" << *bound << "/" << query << "  (robot "
+          << status.robot << ", scene " << status.scene << ", controller " << status.controller
+          << ")" << std::endl;
 
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);
@@ -198,7 +288,8 @@ int cmd_serve(CommandContext& ctx) {
   const bool rate_given = args.present("rate");
   auto rate = args.number_or("rate", 1.0, Range::closed(0.0, 1000.0));
   auto rt = args.integer_or("rt", 0, 0, 99);
-  server_config.token = args.text_or("token", "");
+  const bool odrive = backend == "odrive";
+  auto token = choose_token(args, std::getenv("WHEG_TOKEN"), odrive, server_config.bind_address);
   auto lease = args.number_or("lease", 5.0, Range::closed(0.5, 600.0));
   server_config.allowed_hosts = args.texts("allow-host");
   server_config.allowed_origins = args.texts("allow-origin");
@@ -211,12 +302,14 @@ int cmd_serve(CommandContext& ctx) {
   if (!rate) return report_bad_input(ctx, "serve", rate.error());
   if (!rt) return report_bad_input(ctx, "serve", rt.error());
   if (!lease) return report_bad_input(ctx, "serve", lease.error());
+  if (!token) return report_bad_input(ctx, "serve", token.error());
+  server_config.token = token->token;
+  warn_about_token(ctx, *token);
   server_config.control_lease =
       std::chrono::milliseconds(static_cast<long long>(std::llround(*lease * 1000.0)));
   if (auto s = check_access_flags(server_config); !s)
     return report_bad_input(ctx, "serve", s.error());
   server_config.port = static_cast<std::uint16_t>(*port);
-  const bool odrive = backend == "odrive";
   if (!odrive && backend != "sim") {
     return report_bad_input(ctx, "serve", Error{"must be sim or odrive", "--backend"});
   }

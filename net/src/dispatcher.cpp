@@ -7,6 +7,7 @@
 #include <variant>
 
 #include <wheg/net/dispatcher.hpp>
+#include <wheg/net/token.hpp>
 
 #include "json_writer.hpp"
 
@@ -54,16 +55,6 @@ bool requires_control(const Request& request) {
          !std::holds_alternative<UnsubscribeOp>(request) && !std::holds_alternative<GetOp>(request);
 }
 
-// Tokens compared in time independent of where they differ.
-bool same_token(std::string_view a, std::string_view b) {
-  unsigned diff = a.size() == b.size() ? 0u : 1u;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    diff |= static_cast<unsigned char>(a[i]) ^
-            static_cast<unsigned char>(b.empty() ? 0 : b[i % b.size()]);
-  }
-  return diff == 0;
-}
-
 }  // namespace
 
 Dispatcher::Dispatcher(Session& session, std::string token, std::string data_url,
@@ -80,6 +71,11 @@ bool Dispatcher::needs_worker(const Request& request) {
 std::optional<std::uint64_t> Dispatcher::control_holder() const {
   const std::lock_guard lock(mutex_);
   return holder_;
+}
+
+void Dispatcher::authenticate(std::uint64_t client_id) {
+  const std::lock_guard lock(mutex_);
+  authenticated_.insert(client_id);
 }
 
 std::string Dispatcher::label(std::uint64_t client_id) const {
@@ -123,6 +119,7 @@ void Dispatcher::disconnected(std::uint64_t client_id, SteadyTime /*now*/) {
     const std::lock_guard lock(mutex_);
     who = label(client_id);
     names_.erase(client_id);
+    authenticated_.erase(client_id);
     if (holder_ == client_id) {
       holder_.reset();
       last_command_.reset();
@@ -237,7 +234,8 @@ std::string Dispatcher::hello(std::uint64_t client_id, const Parsed& parsed, con
     if (!op.name.empty() || !names_.contains(client_id)) names_[client_id] = op.name;
     who = label(client_id);
     if (op.control && holder_ != client_id) {
-      if (!token_.empty() && !same_token(op.token.value_or(""), token_)) {
+      if (!token_.empty() && !authenticated_.contains(client_id) &&
+          !same_token(op.token.value_or(""), token_)) {
         return error_reply(parsed, ErrorCode::unauthorized,
                            op.token ? "wrong token" : "this server needs a token for control",
                            "token");

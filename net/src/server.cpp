@@ -42,6 +42,7 @@
 #include <wheg/net/server.hpp>
 #include <wheg/net/slow_requests.hpp>
 #include <wheg/net/static_files.hpp>
+#include <wheg/net/token.hpp>
 
 namespace wheg::net {
 namespace {
@@ -237,6 +238,8 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     }
     accepted_ = true;
     ++shared_.counters.clients_total;
+    // With a token, only clients that presented it got this far (HttpConnection::upgrade).
+    if (!shared_.config.token.empty()) shared_.dispatcher.authenticate(id_);
     shared_.add(id_, shared_from_this());
     registered_ = true;
     if (shared_.stopping) {
@@ -511,8 +514,14 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
 class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
  public:
   HttpConnection(tcp::socket&& socket, Shared& shared)
-      : stream_(std::move(socket)), shared_(shared) {
+      : stream_(std::move(socket)),
+        shared_(shared),
+        throttle_(shared.config.max_token_failures, shared.config.token_failure_delay),
+        delay_timer_(stream_.get_executor()) {
     ++shared_.open_connections;
+    beast::error_code ec;
+    const auto peer = stream_.socket().remote_endpoint(ec);
+    if (!ec) peer_ = peer.address().to_string() + ":" + std::to_string(peer.port());
   }
   ~HttpConnection() { --shared_.open_connections; }
 
@@ -651,6 +660,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       respond(request, http::status::forbidden, *reason + "\n");
       return;
     }
+    if (!authorized(request)) return;
     if (!offers_subprotocol(request)) {
       respond(request, http::status::bad_request,
               "websocket subprotocol " + std::string(kSubprotocol) + " required\n");
@@ -674,7 +684,15 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       return;
     }
     if (is_data_target(view(request.target()))) {
-      serve_data(request);
+      if (authorized(request)) serve_data(request);
+      return;
+    }
+    if (const std::string_view target = view(request.target());
+        target.substr(0, target.find('?')) == "/ws") {
+      // A plain GET of the websocket's URL: how a page learns whether its token is right.
+      if (authorized(request)) {
+        respond(request, http::status::upgrade_required, "a websocket endpoint\n");
+      }
       return;
     }
     if (shared_.config.web_root.empty()) {
@@ -685,6 +703,46 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
         resolve_static_path(shared_.config.web_root, view(request.target()));
     if (refused(request, lookup, "not found\n")) return;
     send_file(request, lookup.file, mime_type(lookup.file.filename().string()), "");
+  }
+
+  // True when the server needs no token or the request presents it. Otherwise the request
+  // is answered 401: at once without a token, after the throttle's delay with a wrong one
+  // (closing the connection after the last failure allowed), and false is returned.
+  bool authorized(const http::request<http::string_body>& request) {
+    const std::string& token = shared_.config.token;
+    if (token.empty()) return true;
+    const auto given =
+        presented_token(view(request.target()), view(request[http::field::authorization]));
+    if (given && same_token(*given, token)) return true;
+    if (!given) {
+      refuse_token(request.version(), request.keep_alive(),
+                   "this server needs a token: open the URL wheg serve printed "
+                   "(.../?token=...), or send ?token= or Authorization: Bearer\n");
+      return false;
+    }
+    const TokenThrottle::Verdict verdict = throttle_.fail();
+    shared_.log("wrong token from " + peer_ + " (failure " + std::to_string(verdict.failures) +
+                " on this connection" + (verdict.close ? ", closing it)" : ")"));
+    const unsigned version = request.version();
+    const bool keep_alive = request.keep_alive() && !verdict.close;
+    delay_timer_.expires_after(verdict.delay);
+    delay_timer_.async_wait([self = shared_from_this(), version, keep_alive](beast::error_code ec) {
+      if (!ec) self->refuse_token(version, keep_alive, "wrong token\n");
+    });
+    return false;
+  }
+
+  void refuse_token(unsigned version, bool keep_alive, std::string text) {
+    http::response<http::string_body> response{http::status::unauthorized, version};
+    response.set(http::field::server, "wheg");
+    response.set(http::field::content_type, "text/plain; charset=utf-8");
+    response.set(http::field::cache_control, "no-cache");
+    response.set(http::field::www_authenticate, "Bearer realm=\"wheg\"");
+    response.set("X-Content-Type-Options", "nosniff");
+    response.keep_alive(keep_alive);
+    response.body() = std::move(text);
+    response.prepare_payload();
+    send(std::move(response));
   }
 
   // Answers a lookup that found nothing to send (true), with the reason except for a miss,
@@ -818,6 +876,9 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  // the response being written
   bool linger_ = false;             // the request was refused unread: linger after the answer
+  TokenThrottle throttle_;          // wrong tokens on this connection
+  asio::steady_timer delay_timer_;  // delays the answer to a wrong token
+  std::string peer_ = "?";          // address:port, for the log
 };
 
 Expected<AccessPolicy> make_policy(const ServerConfig& config) {

@@ -28,6 +28,7 @@ namespace wheg::app::testing {
 namespace {
 
 using namespace std::chrono_literals;
+using net::testing::ConnectOptions;
 using net::testing::Json;
 using net::testing::WsClient;
 namespace cs = hardware::cansimple;
@@ -133,7 +134,14 @@ TEST(ServeOdrive, DrivesTheEmulatedRobotFaultsOnSilenceResetsAndStopsCleanly) {
   const auto port = static_cast<std::uint16_t>(
       std::stoi(url->substr(std::string("wheg serve: http://127.0.0.1:").size())));
 
-  auto client = WsClient::connect(port);
+  // The token wheg serve made (on by default, never off with odrive): "/?token=T  (robot".
+  const auto token_at = url->find("?token=");
+  ASSERT_NE(token_at, std::string::npos) << *url;
+  const std::string token = url->substr(token_at + 7, url->find(' ', token_at) - token_at - 7);
+  EXPECT_FALSE(WsClient::connect(port)) << "a websocket without the token";
+  ConnectOptions with_token;
+  with_token.target = "/ws?token=" + token;
+  auto client = WsClient::connect(port, with_token);
   ASSERT_TRUE(client);
   const Json hello = client->request({{"op", "hello"}, {"control", true}, {"name", "e2e"}});
   ASSERT_EQ(hello["ok"], true) << hello.dump();

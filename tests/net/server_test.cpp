@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <string>
 #include <thread>
@@ -228,17 +230,98 @@ TEST_F(ServerTest, ControlHandOver) {
   EXPECT_EQ(b->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}})["ok"], true);
 }
 
-TEST_F(ServerTest, TokenGuardsControl) {
+// Finding 8: with a token, no websocket (so neither control nor watching) and no recording
+// without it; the page itself is free, so that it can ask for the token.
+TEST_F(ServerTest, TokenGuardsTheWebsocketAndTheRecordings) {
+  ServerConfig config;
+  config.token = "let me/in";
+  config.data_root = base_ / "data";
+  start(config);
+  fs::create_directories(base_ / "data");
+  std::ofstream(base_ / "data" / "run-1.csv") << "t,x\n0,0.1\n";
+
+  const auto bare = testing::upgrade_request(port_, {});
+  EXPECT_EQ(bare.status, 401);
+  EXPECT_NE(bare.body.find("needs a token"), std::string::npos) << bare.body;
+  EXPECT_EQ(testing::upgrade_status(port_, "/ws", "wheg.v1"), 401);
+  ConnectOptions none;
+  EXPECT_FALSE(WsClient::connect(port_, none));
+  EXPECT_EQ(testing::upgrade_request(port_, {{"Authorization", "Bearer let me/in"}}).status, 101);
+
+  // A browser's way: the query (percent-encoded); control then needs nothing more.
+  ConnectOptions query;
+  query.target = "/ws?token=let%20me%2Fin";
+  auto c = client(query);
+  ASSERT_TRUE(c);
+  const Json hello = c->request({{"op", "hello"}, {"control", true}});
+  EXPECT_EQ(hello["ok"], true) << hello;
+  EXPECT_EQ(hello["result"]["token_required"], true);
+  EXPECT_EQ(c->request({{"op", "subscribe"}, {"streams", {"state"}}})["ok"], true);
+
+  for (const char* target : {"/data/", "/data/run-1.csv", "/ws"}) {
+    EXPECT_EQ(testing::http_request(port_, "GET", target).status, 401) << target;
+    EXPECT_EQ(testing::http_request(port_, "HEAD", target).status, 401) << target;
+  }
+  EXPECT_EQ(testing::http_request(port_, "GET", "/data/run-1.csv?token=let+me%2Fin").status, 200);
+  EXPECT_EQ(
+      testing::http_request(port_, "GET", "/data/", {}, {{"Authorization", "Bearer let me/in"}})
+          .status,
+      200);
+  // A plain GET of /ws tells a page whether its token is right.
+  EXPECT_EQ(testing::http_request(port_, "GET", "/ws?token=let%20me%2Fin").status, 426);
+  EXPECT_EQ(testing::http_request(port_, "GET", "/").status, 200);
+  EXPECT_EQ(testing::http_request(port_, "GET", "/js/app.js").status, 200);
+}
+
+TEST_F(ServerTest, WrongTokensAreSlowedDownThenTheConnectionIsClosed) {
   ServerConfig config;
   config.token = "letmein";
+  config.data_root = base_ / "data";
+  config.token_failure_delay = 100ms;
+  auto lines = std::make_shared<std::vector<std::string>>();
+  auto mutex = std::make_shared<std::mutex>();
+  config.log = [lines, mutex](std::string_view line) {
+    const std::lock_guard lock(*mutex);
+    lines->emplace_back(line);
+  };
   start(config);
-  auto c = client();
-  ASSERT_TRUE(c);
-  expect_error(c->request({{"op", "hello"}, {"control", true}}), "unauthorized", "token");
-  expect_error(c->request({{"op", "hello"}, {"control", true}, {"token", "nope"}}), "unauthorized",
-               "token");
-  EXPECT_EQ(c->request({{"op", "subscribe"}, {"streams", {"state"}}})["ok"], true);
-  EXPECT_EQ(c->request({{"op", "hello"}, {"control", true}, {"token", "letmein"}})["ok"], true);
+  const std::vector<std::string> guesses(6, "/data/?token=letmeout");
+  const auto answers = testing::keep_alive_gets(port_, guesses);
+  // Three answers, each later than the one before (100, 200, 400 ms), then the server closed.
+  ASSERT_EQ(answers.size(), 3u);
+  for (std::size_t i = 0; i < answers.size(); ++i) {
+    EXPECT_EQ(answers[i].result.status, 401);
+    EXPECT_EQ(answers[i].result.body, "wrong token\n");
+    EXPECT_GE(answers[i].took, 100ms * (1 << i)) << i;
+  }
+  // The websocket upgrade counts the same way.
+  const auto upgrades =
+      testing::keep_alive_gets(port_, std::vector<std::string>(5, "/ws?token=nope"),
+                               {{"Upgrade", "websocket"},
+                                {"Connection", "Upgrade"},
+                                {"Sec-WebSocket-Version", "13"},
+                                {"Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="},
+                                {"Sec-WebSocket-Protocol", "wheg.v1"}});
+  EXPECT_EQ(upgrades.size(), 3u);
+  {
+    const std::lock_guard lock(*mutex);
+    const auto logged = std::count_if(lines->begin(), lines->end(), [](const std::string& l) {
+      return l.find("wrong token from 127.0.0.1:") == 0;
+    });
+    EXPECT_EQ(logged, 6) << ::testing::PrintToString(*lines);
+  }
+  // The right token on a fresh connection is answered at once.
+  const auto right = testing::keep_alive_gets(port_, {"/data/?token=letmein"});
+  ASSERT_EQ(right.size(), 1u);
+  EXPECT_EQ(right[0].result.status, 200);
+  EXPECT_LT(right[0].took, 100ms);
+  // A missing token is no guess: answered at once, and not counted.
+  const auto missing = testing::keep_alive_gets(port_, std::vector<std::string>(4, "/data/"));
+  ASSERT_EQ(missing.size(), 4u);
+  for (const auto& m : missing) {
+    EXPECT_EQ(m.result.status, 401);
+    EXPECT_LT(m.took, 100ms);
+  }
 }
 
 // Cross-site websocket hijacking: a page of another site may open a websocket to the server

@@ -351,4 +351,36 @@ HttpResult upgrade_request(std::uint16_t port, const Headers& headers) {
   return out;
 }
 
+std::vector<TimedResult> keep_alive_gets(std::uint16_t port,
+                                         const std::vector<std::string>& targets,
+                                         const Headers& headers) {
+  std::vector<TimedResult> out;
+  asio::io_context ioc;
+  tcp::socket socket(ioc);
+  beast::error_code ec;
+  socket.connect(loopback(port), ec);
+  if (ec) return out;
+  beast::flat_buffer buffer;
+  for (const auto& target : targets) {
+    http::request<http::empty_body> request{http::verb::get, target, 11};
+    request.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+    request.keep_alive(true);
+    for (const auto& [name, value] : headers) request.set(name, value);
+    const auto start = std::chrono::steady_clock::now();
+    http::write(socket, request, ec);
+    if (ec) return out;
+    http::response_parser<http::string_body> parser;
+    http::read(socket, buffer, parser, ec);
+    if (ec) return out;
+    TimedResult answer;
+    answer.took = std::chrono::duration_cast<std::chrono::milliseconds>(
+        std::chrono::steady_clock::now() - start);
+    answer.result.status = static_cast<int>(parser.get().result_int());
+    answer.result.body = parser.get().body();
+    answer.result.ok = true;
+    out.push_back(std::move(answer));
+  }
+  return out;
+}
+
 }  // namespace wheg::net::testing

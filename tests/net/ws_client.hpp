@@ -101,4 +101,15 @@ HttpResult upgrade_request(std::uint16_t port, const Headers& headers);
 // when empty); the connection is closed right after.
 int upgrade_status(std::uint16_t port, const std::string& target, const std::string& subprotocol);
 
+// GETs of `targets` one after another on one kept-alive connection, each with `headers`;
+// one answer per request that was answered (fewer when the server closed the connection),
+// each with the time from sending to the full answer.
+struct TimedResult {
+  HttpResult result;
+  std::chrono::milliseconds took{0};
+};
+std::vector<TimedResult> keep_alive_gets(std::uint16_t port,
+                                         const std::vector<std::string>& targets,
+                                         const Headers& headers = {});
+
 }  // namespace wheg::net::testing

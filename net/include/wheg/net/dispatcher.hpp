@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 
 #include <wheg/core/session.hpp>
@@ -52,6 +53,10 @@ class Dispatcher {
 
   std::optional<std::uint64_t> control_holder() const;
 
+  // `client_id` presented the token when it connected (the server checks it at the
+  // websocket upgrade): its hello needs none to take control.
+  void authenticate(std::uint64_t client_id);
+
  private:
   std::string hello(std::uint64_t client_id, const Parsed& parsed, const HelloOp& op,
                     SteadyTime now);
@@ -71,6 +76,7 @@ class Dispatcher {
   std::optional<std::uint64_t> holder_;
   SteadyTime holder_heard_{};  // the holder's last message
   std::map<std::uint64_t, std::string> names_;
+  std::set<std::uint64_t> authenticated_;
   // The command last sent to the session: h and mode carry over to drives that omit them.
   std::optional<DriveCommand> last_command_;
 };

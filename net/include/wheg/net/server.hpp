@@ -31,7 +31,13 @@ struct ServerConfig {
   // Recordings (the session's data folder): GET /data/<file>.csv downloads one, /data/ lists
   // them, and record replies carry the download "url". Empty: /data/ is a 404.
   std::filesystem::path data_root;
-  std::string token;  // not empty: needed to take control
+  // Not empty: every websocket upgrade, GET /ws and /data request must present it
+  // (`?token=` or `Authorization: Bearer`, token.hpp), else 401. The static page is free.
+  // Wrong tokens are answered after a delay doubling from token_failure_delay, and the
+  // connection is closed at the max_token_failures-th.
+  std::string token;
+  unsigned max_token_failures = 3;
+  std::chrono::milliseconds token_failure_delay{250};
   // Besides localhost, loopback addresses and bind_address, the Host names served (others get
   // 403), and besides the server's own origin, the origins whose pages may open a websocket.
   // Normalized by normalize_allowed_host / normalize_allowed_origin (request_guard.hpp).
