@@ -4,6 +4,7 @@
 const PROTOCOL = 'wheg.v1';
 
 export class Connection extends EventTarget {
+  // `url`: the websocket's URL, or a function giving it at each (re)connection.
   constructor(url) {
     super();
     this.url = url;
@@ -17,9 +18,10 @@ export class Connection extends EventTarget {
   }
 
   open() {
+    clearTimeout(this.retryTimer);
     this.closedByUser = false;
     this.setState('connecting');
-    const socket = new WebSocket(this.url, PROTOCOL);
+    const socket = new WebSocket(typeof this.url === 'function' ? this.url() : this.url, PROTOCOL);
     this.socket = socket;
     socket.onopen = () => {
       this.retryMs = 250;
@@ -35,7 +37,7 @@ export class Connection extends EventTarget {
       this.setState('closed');
       this.dispatchEvent(new Event('close'));
       if (!this.closedByUser) {
-        setTimeout(() => this.open(), this.retryMs);
+        this.retryTimer = setTimeout(() => this.open(), this.retryMs);
         this.retryMs = Math.min(this.retryMs * 2, 4000);
       }
     };
@@ -44,6 +46,7 @@ export class Connection extends EventTarget {
 
   close() {
     this.closedByUser = true;
+    clearTimeout(this.retryTimer);
     if (this.socket) this.socket.close();
   }
 

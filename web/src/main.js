@@ -8,7 +8,23 @@ import { Plots } from './plots.js';
 import { View3D, renderSettings } from './view3d.js';
 
 const $ = (id) => document.getElementById(id);
-const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
+
+// The token (docs/api.md): read once from the URL wheg serve printed, kept for this tab
+// (sessionStorage survives a reload, not the tab), and taken out of the address bar so that
+// it is not bookmarked, shared or shown. It goes with the websocket and recording URLs.
+const TOKEN_KEY = 'wheg.token';
+function takeTokenFromUrl() {
+  const url = new URL(location.href);
+  if (!url.searchParams.has('token')) return;
+  sessionStorage.setItem(TOKEN_KEY, url.searchParams.get('token'));
+  url.searchParams.delete('token');
+  history.replaceState(history.state, '', url.pathname + url.search + url.hash);
+}
+takeTokenFromUrl();
+const token = () => sessionStorage.getItem(TOKEN_KEY) ?? '';
+const withToken = (path) => (token()
+  ? `${path}${path.includes('?') ? '&' : '?'}token=${encodeURIComponent(token())}` : path);
+const wsUrl = () => `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}${withToken('/ws')}`;
 
 const conn = new Connection(wsUrl);
 const teleop = new Teleop();
@@ -50,6 +66,29 @@ conn.addEventListener('state', (e) => {
   $('conn').textContent = e.detail === 'open' ? 'connected' : e.detail === 'closed' ? 'disconnected, retrying' : 'connecting';
 });
 conn.addEventListener('error-reply', (e) => showError(e.detail));
+
+// A websocket refused for its token only shows as a failed connection: a plain GET of /ws
+// tells (401), and then the page asks for the token instead of retrying.
+conn.addEventListener('open', () => { $('token-form').hidden = true; });
+conn.addEventListener('close', async () => {
+  try {
+    const answer = await fetch(withToken('/ws'), { cache: 'no-store' });
+    if (answer.status !== 401) return;
+  } catch {
+    return;
+  }
+  conn.close();
+  $('conn').textContent = token() ? 'wrong token' : 'token needed';
+  $('token-form').hidden = false;
+  $('token-input').focus();
+});
+$('token-form').addEventListener('submit', (e) => {
+  e.preventDefault();
+  sessionStorage.setItem(TOKEN_KEY, $('token-input').value.trim());
+  $('token-input').value = '';
+  $('token-form').hidden = true;
+  conn.open();
+});
 
 // The scene list shows the scene the server runs (whichever of the list and the scene
 // arrives first).
@@ -305,7 +344,7 @@ $('record-stop').addEventListener('click', async () => {
     const result = await conn.request('record', { action: 'stop' });
     const file = result.file ?? recordingFile;
     // The server gives the download's URL (docs/api.md, record); /data/ is its default.
-    $('record-link').href = result.url ?? `/data/${encodeURIComponent(file)}`;
+    $('record-link').href = withToken(result.url ?? `/data/${encodeURIComponent(file)}`);
     $('record-link').download = file;
     $('record-link').textContent = `download ${file} (${result.rows} rows)`;
     $('record-link').title = `recording of ${result.rows} control ticks, CSV`;

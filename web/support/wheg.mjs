@@ -28,13 +28,19 @@ process.on('exit', () => {
   for (const child of running) child.kill('SIGTERM');
 });
 
-// Resolves to { child, port, output() } once the server printed its URL. `web`: the page's
-// folder (default: the built page).
-export function startServer({ port = 0, scene = 'flat', data, args = [], web = webRoot } = {}) {
+// The token of each running server by port (from the URL it printed): Client.connect and
+// httpRequest present it unless told otherwise ({ token: null } for none).
+const tokens = new Map();
+export const tokenOf = (port) => tokens.get(port);
+
+// Resolves to { child, port, token, url, output() } once the server printed its URL
+// (`http://127.0.0.1:PORT/?token=T`; no token with --no-token). `web`: the page's folder
+// (default: the built page). `env`: more environment variables (WHEG_TOKEN).
+export function startServer({ port = 0, scene = 'flat', data, args = [], web = webRoot, env = {} } = {}) {
   return new Promise((resolve, reject) => {
     const argv = ['serve', '--port', String(port), '--web', web, '--scene', scene, ...args];
     if (data) argv.push('--data', data);
-    const child = spawn(whegBin, argv, { stdio: ['ignore', 'pipe', 'pipe'] });
+    const child = spawn(whegBin, argv, { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, ...env } });
     running.add(child);
     child.once('exit', () => running.delete(child));
     let out = '';
@@ -42,11 +48,15 @@ export function startServer({ port = 0, scene = 'flat', data, args = [], web = w
     const onExit = (code) => reject(new Error(`server exited ${code}: ${out}`));
     child.stdout.on('data', (d) => {
       out += d;
-      const m = /http:\/\/127\.0\.0\.1:(\d+)\//.exec(out);
+      const m = /(http:\/\/127\.0\.0\.1:(\d+)\/(?:\?token=([^\s]+))?)\s/.exec(out);
       if (m) {
         clearTimeout(timer);
         child.off('exit', onExit);
-        resolve({ child, port: Number(m[1]), output: () => out });
+        const bound = Number(m[2]);
+        const token = m[3] === undefined ? undefined : decodeURIComponent(m[3]);
+        if (token !== undefined) tokens.set(bound, token);
+        child.once('exit', () => { if (tokens.get(bound) === token) tokens.delete(bound); });
+        resolve({ child, port: bound, token, url: m[1], output: () => out });
       }
     });
     child.stderr.on('data', (d) => { out += d; });
@@ -68,9 +78,11 @@ export function stopServer(child) {
 
 // One GET (or another method) with the path sent as given (no URL normalisation, so that
 // "/data/../x" reaches the server as it is).
-export function httpRequest(port, target, method = 'GET', headers = {}) {
+// The server's token goes in an Authorization header (the target stays as given).
+export function httpRequest(port, target, method = 'GET', headers = {}, { token = tokenOf(port) } = {}) {
   return new Promise((resolve, reject) => {
-    const req = http.request({ host: '127.0.0.1', port, path: target, method, headers }, (res) => {
+    const auth = token ? { Authorization: `Bearer ${token}` } : {};
+    const req = http.request({ host: '127.0.0.1', port, path: target, method, headers: { ...auth, ...headers } }, (res) => {
       const chunks = [];
       res.on('data', (c) => chunks.push(c));
       res.on('end', () => resolve({ status: res.statusCode, headers: res.headers, body: Buffer.concat(chunks).toString() }));
@@ -93,10 +105,12 @@ export async function until(predicate, timeoutMs, what) {
 // A wheg.v1 client. Replies with an id resolve request(); everything else (telemetry,
 // events, replies without an id) goes to the inbox, where waitFor() finds it.
 export class Client {
-  static connect(port, { protocol = 'wheg.v1', target = '/ws' } = {}) {
+  // The server's token goes in an Authorization header (the target stays as given).
+  static connect(port, { protocol = 'wheg.v1', target = '/ws', token = tokenOf(port) } = {}) {
     return new Promise((resolve, reject) => {
-      const ws = protocol ? new WebSocket(`ws://127.0.0.1:${port}${target}`, protocol)
-        : new WebSocket(`ws://127.0.0.1:${port}${target}`);
+      const options = token ? { headers: { Authorization: `Bearer ${token}` } } : {};
+      const ws = protocol ? new WebSocket(`ws://127.0.0.1:${port}${target}`, protocol, options)
+        : new WebSocket(`ws://127.0.0.1:${port}${target}`, options);
       ws.once('open', () => resolve(new Client(ws)));
       ws.once('error', reject);
     });

@@ -9,7 +9,7 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import WebSocket from 'ws';
-import { Client as BaseClient, httpRequest, repoRoot, startServer, stopServer, until, whegBin } from '../support/wheg.mjs';
+import { Client as BaseClient, httpRequest, repoRoot, startServer, stopServer, tokenOf, until, whegBin } from '../support/wheg.mjs';
 
 // Every client a test opens is closed after it, passed or failed, so that a failing test
 // does not leave control held for the next ones.
@@ -77,7 +77,7 @@ test('hello introduces the server and its limits', async () => {
   assert.equal(r.protocol, 1);
   assert.equal(r.server, 'wheg');
   assert.equal(r.control, false);
-  assert.equal(r.token_required, false);
+  assert.equal(r.token_required, true); // wheg serve makes one at start
   assert.deepEqual(r.ops, ['hello', 'subscribe', 'unsubscribe', 'drive', 'sim', 'controller', 'scene', 'spawn', 'remove', 'get', 'record']);
   assert.deepEqual(r.streams, ['state', 'controller', 'contacts', 'events']);
   assert.equal(r.limits.max_message_bytes, 1048576);
@@ -98,7 +98,8 @@ test('the handshake needs /ws and the wheg.v1 subprotocol', async () => {
 
 test('a page of another origin, or reached by another name, gets no websocket', async () => {
   const open = (headers, origin) => new Promise((resolve) => {
-    const ws = new WebSocket(`ws://127.0.0.1:${port}/ws`, 'wheg.v1', { headers, origin });
+    const auth = { Authorization: `Bearer ${tokenOf(port)}` };
+    const ws = new WebSocket(`ws://127.0.0.1:${port}/ws`, 'wheg.v1', { headers: { ...auth, ...headers }, origin });
     ws.once('open', () => { ws.terminate(); resolve(101); });
     ws.once('unexpected-response', (req, res) => { res.resume(); resolve(res.statusCode); });
     ws.once('error', () => resolve(0));

@@ -31,7 +31,15 @@ function recordSent(p, into) {
   }));
 }
 
-const serve = (fixedPort = 0) => startServer({ port: fixedPort, data: path.join(artifacts, 'data') });
+// A restart keeps the token (WHEG_TOKEN), as an operator's --token-file would: the open page
+// reconnects by itself.
+let token;
+const serve = (fixedPort = 0) => startServer({
+  port: fixedPort, data: path.join(artifacts, 'data'), env: token ? { WHEG_TOKEN: token } : {},
+});
+// The page's URL as wheg serve prints it, with more query parameters.
+const pageUrl = (query = '') => `http://127.0.0.1:${port}/?token=${encodeURIComponent(token)}${query ? `&${query}` : ''}`;
+let printedUrl;
 
 // A watching API client: get and state frames, never control.
 async function apiClient() {
@@ -42,11 +50,11 @@ async function apiClient() {
 
 before(async () => {
   mkdirSync(artifacts, { recursive: true });
-  ({ child: server, port } = await serve());
+  ({ child: server, port, token, url: printedUrl } = await serve());
   browser = await chromium.launch(chromiumOptions);
   page = await browser.newPage({ viewport: { width: 1400, height: 850 }, acceptDownloads: true });
   recordSent(page, sent);
-  await page.goto(`http://127.0.0.1:${port}/`);
+  await page.goto(printedUrl);
 });
 
 after(async () => {
@@ -72,6 +80,35 @@ test('connects and draws a non-blank 3D view within 5 s', async () => {
     return window.wheg.view.parts.length > 0 && seen.size >= 8 ? seen.size : false;
   }, null, { timeout: 5000 });
   assert.ok((await colours.jsonValue()) >= 8);
+});
+
+// Finding 8: the printed URL works; the token leaves the address bar at once and stays for
+// the tab, so that a reload still connects.
+test('the page at the printed URL hides the token and keeps working after a reload', async () => {
+  assert.match(printedUrl, /\?token=[A-Za-z0-9_-]{43}$/);
+  assert.equal(page.url(), `http://127.0.0.1:${port}/`);
+  assert.equal(await page.evaluate(() => sessionStorage.getItem('wheg.token')), token);
+  await page.reload();
+  await page.waitForFunction(() => document.getElementById('conn').dataset.state === 'open', null, { timeout: 10000 });
+  await page.waitForFunction(() => document.getElementById('control-holder').textContent === 'this page', null, { timeout: 10000 });
+  assert.equal(page.url(), `http://127.0.0.1:${port}/`);
+  assert.equal(await page.isHidden('#token-form'), true);
+});
+
+test('a page without the token asks for it, says when it is wrong, and connects with it', async () => {
+  const p = await browser.newPage({ viewport: { width: 800, height: 600 } });
+  await p.goto(`http://127.0.0.1:${port}/`);
+  await p.waitForSelector('#token-form:not([hidden])', { timeout: 10000 });
+  assert.equal(await p.textContent('#conn'), 'token needed');
+  await p.fill('#token-input', 'not-the-token');
+  await p.click('#token-form button');
+  await p.waitForFunction(() => document.getElementById('conn').textContent === 'wrong token', null, { timeout: 10000 });
+  assert.equal(await p.isHidden('#token-form'), false);
+  await p.fill('#token-input', token);
+  await p.click('#token-form button');
+  await p.waitForFunction(() => document.getElementById('conn').dataset.state === 'open', null, { timeout: 10000 });
+  assert.equal(await p.isHidden('#token-form'), true);
+  await p.close();
 });
 
 test('holding W drives the robot forward and the plots move; releasing lets the deadman stop it', async () => {
@@ -188,7 +225,7 @@ test('a page takes control when a control event says it was released', async () 
   const other = await browser.newPage({ viewport: { width: 800, height: 600 } });
   const otherSent = [];
   recordSent(other, otherSent);
-  await other.goto(`http://127.0.0.1:${port}/`);
+  await other.goto(pageUrl());
   await other.waitForFunction(() => window.wheg?.page.holder && window.wheg.page.holder !== '-', null, { timeout: 10000 });
   assert.notEqual(await other.textContent('#control-holder'), 'this page');
   const hellos = () => otherSent.filter((m) => m.op === 'hello' && m.control === true).length;
@@ -223,7 +260,7 @@ test('record start and stop offer the finished recording as a CSV download', asy
   await page.click('#record-stop');
   await page.waitForSelector('#record-link:not([hidden])', { timeout: 5000 });
   const link = await page.$eval('#record-link', (a) => ({ href: a.getAttribute('href'), download: a.download, text: a.textContent }));
-  assert.equal(link.href, `/data/${status.record_file}`);
+  assert.equal(link.href, `/data/${status.record_file}?token=${encodeURIComponent(token)}`);
   assert.equal(link.download, status.record_file);
   assert.match(link.text, new RegExp(`${status.record_file.replace(/\./g, '\\.')}.*\\d+ rows`));
 
@@ -292,7 +329,7 @@ for (const { scene, target, camera } of [
     await page.click('#scene-load');
     const grab = async (baked) => {
       const p = await browser.newPage({ viewport: { width: 800, height: 600 } });
-      await p.goto(`http://127.0.0.1:${port}/?quality=low&adaptive=0&dpr=0.5&baked=${baked}`);
+      await p.goto(pageUrl(`quality=low&adaptive=0&dpr=0.5&baked=${baked}`));
       await p.waitForFunction((name) => window.wheg?.view.parts.length > 0 && window.wheg.view.sceneName === name, scene, { timeout: 10000 });
       const pixels = await p.evaluate(([t, c]) => {
         const { view } = window.wheg;
@@ -335,7 +372,7 @@ test('a page opened on a running scene shows it as the current one', async () =>
   await page.selectOption('#scene-select', 'step-15cm');
   await page.click('#scene-load');
   const p = await browser.newPage({ viewport: { width: 800, height: 600 } });
-  await p.goto(`http://127.0.0.1:${port}/`);
+  await p.goto(pageUrl());
   await p.waitForFunction(() => window.wheg?.view.sceneName === 'step-15cm', null, { timeout: 10000 });
   await p.waitForFunction(() => document.getElementById('scene-select').value === 'step-15cm', null, { timeout: 5000 });
   await p.close();
