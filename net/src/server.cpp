@@ -149,6 +149,21 @@ struct Shared {
 
   std::mutex mutex;
   std::map<std::uint64_t, std::weak_ptr<WsConnection>> clients;
+  std::map<std::string, std::size_t> per_address;  // open connections by peer address
+
+  // One more connection from `address` unless it has its limit already.
+  bool take_address(const std::string& address) {
+    const std::lock_guard lock(mutex);
+    std::size_t& count = per_address[address];
+    if (count >= config.max_connections_per_address) return false;
+    ++count;
+    return true;
+  }
+  void release_address(const std::string& address) {
+    const std::lock_guard lock(mutex);
+    const auto it = per_address.find(address);
+    if (it != per_address.end() && --it->second == 0) per_address.erase(it);
+  }
 
   void log(std::string_view text) const {
     if (config.log) config.log(text);
@@ -177,12 +192,33 @@ struct Shared {
   }
 };
 
+// A non-loopback peer's share of the per-address limit, held by its connection (moved from
+// the HTTP connection to the websocket on upgrade); empty for loopback peers.
+class AddressSlot {
+ public:
+  AddressSlot() = default;
+  AddressSlot(Shared& shared, std::string address)
+      : shared_(&shared), address_(std::move(address)) {}
+  AddressSlot(AddressSlot&& other) noexcept
+      : shared_(std::exchange(other.shared_, nullptr)), address_(std::move(other.address_)) {}
+  AddressSlot& operator=(AddressSlot&&) = delete;
+  AddressSlot(const AddressSlot&) = delete;
+  AddressSlot& operator=(const AddressSlot&) = delete;
+  ~AddressSlot() {
+    if (shared_) shared_->release_address(address_);
+  }
+
+ private:
+  Shared* shared_ = nullptr;
+  std::string address_;
+};
+
 // ---------------------------------------------------------------------------------------
 
 class WsConnection : public std::enable_shared_from_this<WsConnection> {
  public:
-  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id)
-      : ws_(std::move(stream)), shared_(shared), id_(id) {
+  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id, AddressSlot slot)
+      : ws_(std::move(stream)), shared_(shared), id_(id), slot_(std::move(slot)) {
     ++shared_.open_connections;
     ++shared_.open_websockets;
   }
@@ -489,6 +525,7 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   websocket::stream<beast::tcp_stream> ws_;
   Shared& shared_;
   const std::uint64_t id_;
+  AddressSlot slot_;
   http::request<http::string_body> request_;
   beast::flat_buffer buffer_;
   bool discarding_ = false;  // reading the rest of an oversized message
@@ -513,9 +550,10 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
 
 class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
  public:
-  HttpConnection(tcp::socket&& socket, Shared& shared)
+  HttpConnection(tcp::socket&& socket, Shared& shared, AddressSlot slot)
       : stream_(std::move(socket)),
         shared_(shared),
+        slot_(std::move(slot)),
         throttle_(shared.config.max_token_failures, shared.config.token_failure_delay),
         delay_timer_(stream_.get_executor()) {
     ++shared_.open_connections;
@@ -537,7 +575,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(kHttpLimits.header_bytes));
     parser_->body_limit(kHttpLimits.body_bytes);
-    stream_.expires_after(shared_.config.http_timeout);
+    stream_.expires_after(shared_.config.header_timeout);
     http::async_read(
         stream_, buffer_, *parser_,
         [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
@@ -671,7 +709,8 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       return;
     }
     const std::uint64_t id = shared_.next_client_id++;
-    std::make_shared<WsConnection>(std::move(stream_), shared_, id)->run(std::move(request));
+    std::make_shared<WsConnection>(std::move(stream_), shared_, id, std::move(slot_))
+        ->run(std::move(request));
   }
 
   void serve(const http::request<http::string_body>& request) {
@@ -850,6 +889,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   void send(http::response<Body>&& response) {
     auto message = std::make_shared<http::response<Body>>(std::move(response));
     response_ = message;
+    stream_.expires_after(shared_.config.http_timeout);
     http::async_write(stream_, *message,
                       [self = shared_from_this(), close = message->need_eof()](
                           beast::error_code ec, std::size_t) { self->on_write(close, ec); });
@@ -872,6 +912,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
 
   beast::tcp_stream stream_;
   Shared& shared_;
+  AddressSlot slot_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  // the response being written
@@ -939,7 +980,8 @@ struct Server::Impl {
       shared->log("accept failed: " + ec.message());
     } else {
       ++shared->counters.connections;
-      if (shared->open_connections.load() >= shared->config.max_connections) {
+      auto slot = address_slot(socket);
+      if (shared->open_connections.load() >= shared->config.max_connections || !slot) {
         beast::error_code ignored;
         socket.close(ignored);
       } else {
@@ -950,10 +992,29 @@ struct Server::Impl {
               asio::socket_base::send_buffer_size(shared->config.socket_send_buffer_bytes),
               ignored);
         }
-        std::make_shared<HttpConnection>(std::move(socket), *shared)->run();
+        std::make_shared<HttpConnection>(std::move(socket), *shared, std::move(*slot))->run();
       }
     }
     do_accept();
+  }
+
+  // The peer's share of the per-address limit: empty for loopback, nothing when used up.
+  std::optional<AddressSlot> address_slot(const tcp::socket& socket) {
+    beast::error_code ec;
+    auto address = socket.remote_endpoint(ec).address();
+    if (ec) return std::nullopt;
+    if (address.is_v6() && address.to_v6().is_v4_mapped()) {
+      address = asio::ip::make_address_v4(asio::ip::v4_mapped, address.to_v6());
+    }
+    if (address.is_loopback()) return std::optional<AddressSlot>(std::in_place);
+    const std::string text = address.to_string();
+    if (!shared->take_address(text)) {
+      shared->log("refused a connection from " + text + ": " +
+                  std::to_string(shared->config.max_connections_per_address) +
+                  " connections from this address already");
+      return std::nullopt;
+    }
+    return std::optional<AddressSlot>(std::in_place, *shared, text);
   }
 
   void schedule_pump() {

@@ -1,13 +1,20 @@
 // The server end to end: real Beast websocket and HTTP clients against a running Server on
 // 127.0.0.1 (ephemeral port), backed by the fake session's loop at 50 Hz.
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -35,6 +42,71 @@ bool is_op(const Json& m, const char* op) {
   return m.is_object() && m.value("op", "") == op;
 }
 
+// A plain TCP connection (POSIX sockets) for the connection-limit tests: any local address,
+// bytes as given, and whether the server closed it.
+class RawConnection {
+ public:
+  RawConnection(const std::string& address, std::uint16_t port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in to{};
+    to.sin_family = AF_INET;
+    to.sin_port = htons(port);
+    ::inet_pton(AF_INET, address.c_str(), &to.sin_addr);
+    connected_ = ::connect(fd_, reinterpret_cast<const sockaddr*>(&to), sizeof to) == 0;
+  }
+  ~RawConnection() { ::close(fd_); }
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
+
+  bool send(const std::string& text) {
+    return connected_ &&
+           ::send(fd_, text.data(), text.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(text.size());
+  }
+  // What arrives within `timeout` (until the first read that ends a pause); "" when closed.
+  std::optional<std::string> receive(std::chrono::milliseconds timeout) {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return std::nullopt;
+    char chunk[4096];
+    const ssize_t n = ::recv(fd_, chunk, sizeof chunk, 0);
+    return n <= 0 ? std::string() : std::string(chunk, static_cast<std::size_t>(n));
+  }
+  // True when the server closes the connection within `timeout`.
+  bool closed_within(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          end - std::chrono::steady_clock::now());
+      const auto got = receive(std::max(left, 1ms));
+      if (got && got->empty()) return true;
+    }
+    return false;
+  }
+  bool connected() const { return connected_; }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+};
+
+// This machine's first non-loopback IPv4 address, if it has one.
+std::optional<std::string> lan_address() {
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return std::nullopt;
+  std::optional<std::string> found;
+  for (const ifaddrs* a = list; a != nullptr && !found; a = a->ifa_next) {
+    if (a->ifa_addr == nullptr || a->ifa_addr->sa_family != AF_INET) continue;
+    const auto* in = reinterpret_cast<const sockaddr_in*>(a->ifa_addr);
+    if ((ntohl(in->sin_addr.s_addr) >> 24) == 127) continue;
+    char text[INET_ADDRSTRLEN];
+    ::inet_ntop(AF_INET, &in->sin_addr, text, sizeof text);
+    found = text;
+  }
+  ::freeifaddrs(list);
+  return found;
+}
+
+const std::string kGet = "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+
 class ServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -53,7 +125,7 @@ class ServerTest : public ::testing::Test {
 
   void start(ServerConfig config = {}, FakeSessionOptions options = {}) {
     session_ = std::make_unique<FakeSession>(options);
-    config.bind_address = "127.0.0.1";
+    // bind_address: ServerConfig's default, 127.0.0.1, unless a test binds elsewhere.
     config.port = 0;
     config.web_root = base_ / "web";
     server_ = std::make_unique<Server>(*session_, std::move(config));
@@ -322,6 +394,87 @@ TEST_F(ServerTest, WrongTokensAreSlowedDownThenTheConnectionIsClosed) {
     EXPECT_EQ(m.result.status, 401);
     EXPECT_LT(m.took, 100ms);
   }
+}
+
+// Finding 7: sockets that trickle a request head are cut at the header timeout (not the
+// 30 s HTTP timeout), so that they free their slots and the operator gets in.
+TEST_F(ServerTest, TricklingRequestHeadsAreCutAtTheHeaderTimeout) {
+  ServerConfig config;
+  config.max_connections = 8;
+  config.header_timeout = 300ms;
+  start(config);
+  std::vector<std::unique_ptr<RawConnection>> slow;
+  for (int i = 0; i < 8; ++i) {
+    slow.push_back(std::make_unique<RawConnection>("127.0.0.1", port_));
+    ASSERT_TRUE(slow.back()->send("GET / HTTP/1.1\r\n"));
+  }
+  std::this_thread::sleep_for(50ms);
+  EXPECT_FALSE(WsClient::connect(port_)) << "every slot is held";
+  const auto start_time = std::chrono::steady_clock::now();
+  // A header line every 50 ms does not extend the deadline.
+  std::size_t cut = 0;
+  while (cut < slow.size() && std::chrono::steady_clock::now() - start_time < 3s) {
+    cut = 0;
+    for (auto& c : slow) cut += c->send("X-Slow: 1\r\n") ? 0 : 1;
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_EQ(cut, slow.size());
+  EXPECT_LT(std::chrono::steady_clock::now() - start_time, 2s);
+  EXPECT_TRUE(client());
+}
+
+// Finding 7: with the token on, websockets without it are refused at the upgrade, so idle
+// unauthenticated websockets cannot fill the client slots and lock the operator out.
+TEST_F(ServerTest, WebsocketsWithoutTheTokenHoldNoClientSlot) {
+  ServerConfig config;
+  config.token = "letmein";
+  config.max_clients = 4;
+  start(config);
+  std::vector<std::unique_ptr<WsClient>> refused;
+  for (int i = 0; i < 16; ++i) {
+    refused.push_back(WsClient::connect(port_));
+    EXPECT_FALSE(refused.back()) << i;
+    EXPECT_EQ(testing::upgrade_request(port_, {}).status, 401) << i;
+  }
+  ConnectOptions with_token;
+  with_token.target = "/ws?token=letmein";
+  auto operator_client = client(with_token);
+  ASSERT_TRUE(operator_client);
+  EXPECT_EQ(operator_client->request({{"op", "hello"}, {"control", true}})["ok"], true);
+}
+
+// Finding 7: one non-loopback address holds at most max_connections_per_address
+// connections; loopback (every local user, the operator's browser) is exempt.
+TEST_F(ServerTest, ANonLoopbackAddressHasAConnectionLimit) {
+  const auto lan = lan_address();
+  if (!lan) GTEST_SKIP() << "no non-loopback IPv4 address on this machine";
+  ServerConfig config;
+  config.bind_address = "0.0.0.0";
+  config.max_connections_per_address = 4;
+  start(config);
+  std::vector<std::unique_ptr<RawConnection>> from_lan;
+  for (int i = 0; i < 4; ++i) {
+    from_lan.push_back(std::make_unique<RawConnection>(*lan, port_));
+    ASSERT_TRUE(from_lan.back()->send(kGet));
+    const auto answer = from_lan.back()->receive(2s);
+    ASSERT_TRUE(answer && answer->starts_with("HTTP/1.1 200")) << i;
+  }
+  RawConnection fifth(*lan, port_);
+  ASSERT_TRUE(fifth.connected());
+  EXPECT_TRUE(fifth.closed_within(1s)) << "the fifth from " << *lan;
+  std::vector<std::unique_ptr<RawConnection>> local;
+  for (int i = 0; i < 10; ++i) {
+    local.push_back(std::make_unique<RawConnection>("127.0.0.1", port_));
+    ASSERT_TRUE(local.back()->send(kGet));
+    const auto answer = local.back()->receive(2s);
+    EXPECT_TRUE(answer && answer->starts_with("HTTP/1.1 200")) << "loopback " << i;
+  }
+  from_lan.pop_back();  // one slot free again
+  std::this_thread::sleep_for(100ms);
+  RawConnection again(*lan, port_);
+  ASSERT_TRUE(again.send(kGet));
+  const auto answer = again.receive(2s);
+  EXPECT_TRUE(answer && answer->starts_with("HTTP/1.1 200"));
 }
 
 // Cross-site websocket hijacking: a page of another site may open a websocket to the server

@@ -49,6 +49,9 @@ struct ServerConfig {
 
   std::size_t max_clients = 64;       // websocket clients; more get HTTP 503
   std::size_t max_connections = 256;  // every TCP connection; more are closed at once
+  // TCP connections (websockets included) from one non-loopback address; more are closed at
+  // once. Loopback is exempt: every local user and the operator's own browser share it.
+  std::size_t max_connections_per_address = 32;
   // Per client send queue. Telemetry frames never pile up (a newer frame of a stream
   // replaces one still waiting); replies and events do, up to these limits, and then the
   // client is disconnected.
@@ -57,6 +60,10 @@ struct ServerConfig {
   // A client whose socket takes no data for this long is disconnected.
   std::chrono::milliseconds write_stall_timeout{3000};
   std::chrono::milliseconds pump_period{5};  // telemetry fan-out check
+  // A request head (and its small body) must arrive within header_timeout of the connection
+  // or the previous answer, so trickling sockets do not hold slots; an answer must be
+  // written within http_timeout.
+  std::chrono::milliseconds header_timeout{5000};
   std::chrono::milliseconds http_timeout{30000};
   std::chrono::milliseconds handshake_timeout{10000};
   std::chrono::milliseconds close_timeout{1000};  // stop(): time given to close handshakes
