@@ -42,6 +42,7 @@
 #include <wheg/net/server.hpp>
 #include <wheg/net/slow_requests.hpp>
 #include <wheg/net/static_files.hpp>
+#include <wheg/net/token.hpp>
 
 namespace wheg::net {
 namespace {
@@ -148,6 +149,21 @@ struct Shared {
 
   std::mutex mutex;
   std::map<std::uint64_t, std::weak_ptr<WsConnection>> clients;
+  std::map<std::string, std::size_t> per_address;  // open connections by peer address
+
+  // One more connection from `address` unless it has its limit already.
+  bool take_address(const std::string& address) {
+    const std::lock_guard lock(mutex);
+    std::size_t& count = per_address[address];
+    if (count >= config.max_connections_per_address) return false;
+    ++count;
+    return true;
+  }
+  void release_address(const std::string& address) {
+    const std::lock_guard lock(mutex);
+    const auto it = per_address.find(address);
+    if (it != per_address.end() && --it->second == 0) per_address.erase(it);
+  }
 
   void log(std::string_view text) const {
     if (config.log) config.log(text);
@@ -176,12 +192,33 @@ struct Shared {
   }
 };
 
+// A non-loopback peer's share of the per-address limit, held by its connection (moved from
+// the HTTP connection to the websocket on upgrade); empty for loopback peers.
+class AddressSlot {
+ public:
+  AddressSlot() = default;
+  AddressSlot(Shared& shared, std::string address)
+      : shared_(&shared), address_(std::move(address)) {}
+  AddressSlot(AddressSlot&& other) noexcept
+      : shared_(std::exchange(other.shared_, nullptr)), address_(std::move(other.address_)) {}
+  AddressSlot& operator=(AddressSlot&&) = delete;
+  AddressSlot(const AddressSlot&) = delete;
+  AddressSlot& operator=(const AddressSlot&) = delete;
+  ~AddressSlot() {
+    if (shared_) shared_->release_address(address_);
+  }
+
+ private:
+  Shared* shared_ = nullptr;
+  std::string address_;
+};
+
 // ---------------------------------------------------------------------------------------
 
 class WsConnection : public std::enable_shared_from_this<WsConnection> {
  public:
-  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id)
-      : ws_(std::move(stream)), shared_(shared), id_(id) {
+  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id, AddressSlot slot)
+      : ws_(std::move(stream)), shared_(shared), id_(id), slot_(std::move(slot)) {
     ++shared_.open_connections;
     ++shared_.open_websockets;
   }
@@ -237,6 +274,8 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     }
     accepted_ = true;
     ++shared_.counters.clients_total;
+    // With a token, only clients that presented it got this far (HttpConnection::upgrade).
+    if (!shared_.config.token.empty()) shared_.dispatcher.authenticate(id_);
     shared_.add(id_, shared_from_this());
     registered_ = true;
     if (shared_.stopping) {
@@ -486,6 +525,7 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   websocket::stream<beast::tcp_stream> ws_;
   Shared& shared_;
   const std::uint64_t id_;
+  AddressSlot slot_;
   http::request<http::string_body> request_;
   beast::flat_buffer buffer_;
   bool discarding_ = false;  // reading the rest of an oversized message
@@ -510,9 +550,16 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
 
 class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
  public:
-  HttpConnection(tcp::socket&& socket, Shared& shared)
-      : stream_(std::move(socket)), shared_(shared) {
+  HttpConnection(tcp::socket&& socket, Shared& shared, AddressSlot slot)
+      : stream_(std::move(socket)),
+        shared_(shared),
+        slot_(std::move(slot)),
+        throttle_(shared.config.max_token_failures, shared.config.token_failure_delay),
+        delay_timer_(stream_.get_executor()) {
     ++shared_.open_connections;
+    beast::error_code ec;
+    const auto peer = stream_.socket().remote_endpoint(ec);
+    if (!ec) peer_ = peer.address().to_string() + ":" + std::to_string(peer.port());
   }
   ~HttpConnection() { --shared_.open_connections; }
 
@@ -528,7 +575,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(kHttpLimits.header_bytes));
     parser_->body_limit(kHttpLimits.body_bytes);
-    stream_.expires_after(shared_.config.http_timeout);
+    stream_.expires_after(shared_.config.header_timeout);
     http::async_read(
         stream_, buffer_, *parser_,
         [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
@@ -651,6 +698,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       respond(request, http::status::forbidden, *reason + "\n");
       return;
     }
+    if (!authorized(request)) return;
     if (!offers_subprotocol(request)) {
       respond(request, http::status::bad_request,
               "websocket subprotocol " + std::string(kSubprotocol) + " required\n");
@@ -661,7 +709,8 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       return;
     }
     const std::uint64_t id = shared_.next_client_id++;
-    std::make_shared<WsConnection>(std::move(stream_), shared_, id)->run(std::move(request));
+    std::make_shared<WsConnection>(std::move(stream_), shared_, id, std::move(slot_))
+        ->run(std::move(request));
   }
 
   void serve(const http::request<http::string_body>& request) {
@@ -674,7 +723,15 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
       return;
     }
     if (is_data_target(view(request.target()))) {
-      serve_data(request);
+      if (authorized(request)) serve_data(request);
+      return;
+    }
+    if (const std::string_view target = view(request.target());
+        target.substr(0, target.find('?')) == "/ws") {
+      // A plain GET of the websocket's URL: how a page learns whether its token is right.
+      if (authorized(request)) {
+        respond(request, http::status::upgrade_required, "a websocket endpoint\n");
+      }
       return;
     }
     if (shared_.config.web_root.empty()) {
@@ -685,6 +742,46 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
         resolve_static_path(shared_.config.web_root, view(request.target()));
     if (refused(request, lookup, "not found\n")) return;
     send_file(request, lookup.file, mime_type(lookup.file.filename().string()), "");
+  }
+
+  // True when the server needs no token or the request presents it. Otherwise the request
+  // is answered 401: at once without a token, after the throttle's delay with a wrong one
+  // (closing the connection after the last failure allowed), and false is returned.
+  bool authorized(const http::request<http::string_body>& request) {
+    const std::string& token = shared_.config.token;
+    if (token.empty()) return true;
+    const auto given =
+        presented_token(view(request.target()), view(request[http::field::authorization]));
+    if (given && same_token(*given, token)) return true;
+    if (!given) {
+      refuse_token(request.version(), request.keep_alive(),
+                   "this server needs a token: open the URL wheg serve printed "
+                   "(.../?token=...), or send ?token= or Authorization: Bearer\n");
+      return false;
+    }
+    const TokenThrottle::Verdict verdict = throttle_.fail();
+    shared_.log("wrong token from " + peer_ + " (failure " + std::to_string(verdict.failures) +
+                " on this connection" + (verdict.close ? ", closing it)" : ")"));
+    const unsigned version = request.version();
+    const bool keep_alive = request.keep_alive() && !verdict.close;
+    delay_timer_.expires_after(verdict.delay);
+    delay_timer_.async_wait([self = shared_from_this(), version, keep_alive](beast::error_code ec) {
+      if (!ec) self->refuse_token(version, keep_alive, "wrong token\n");
+    });
+    return false;
+  }
+
+  void refuse_token(unsigned version, bool keep_alive, std::string text) {
+    http::response<http::string_body> response{http::status::unauthorized, version};
+    response.set(http::field::server, "wheg");
+    response.set(http::field::content_type, "text/plain; charset=utf-8");
+    response.set(http::field::cache_control, "no-cache");
+    response.set(http::field::www_authenticate, "Bearer realm=\"wheg\"");
+    response.set("X-Content-Type-Options", "nosniff");
+    response.keep_alive(keep_alive);
+    response.body() = std::move(text);
+    response.prepare_payload();
+    send(std::move(response));
   }
 
   // Answers a lookup that found nothing to send (true), with the reason except for a miss,
@@ -792,6 +889,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   void send(http::response<Body>&& response) {
     auto message = std::make_shared<http::response<Body>>(std::move(response));
     response_ = message;
+    stream_.expires_after(shared_.config.http_timeout);
     http::async_write(stream_, *message,
                       [self = shared_from_this(), close = message->need_eof()](
                           beast::error_code ec, std::size_t) { self->on_write(close, ec); });
@@ -814,10 +912,14 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
 
   beast::tcp_stream stream_;
   Shared& shared_;
+  AddressSlot slot_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;  // the response being written
   bool linger_ = false;             // the request was refused unread: linger after the answer
+  TokenThrottle throttle_;          // wrong tokens on this connection
+  asio::steady_timer delay_timer_;  // delays the answer to a wrong token
+  std::string peer_ = "?";          // address:port, for the log
 };
 
 Expected<AccessPolicy> make_policy(const ServerConfig& config) {
@@ -878,7 +980,8 @@ struct Server::Impl {
       shared->log("accept failed: " + ec.message());
     } else {
       ++shared->counters.connections;
-      if (shared->open_connections.load() >= shared->config.max_connections) {
+      auto slot = address_slot(socket);
+      if (shared->open_connections.load() >= shared->config.max_connections || !slot) {
         beast::error_code ignored;
         socket.close(ignored);
       } else {
@@ -889,10 +992,29 @@ struct Server::Impl {
               asio::socket_base::send_buffer_size(shared->config.socket_send_buffer_bytes),
               ignored);
         }
-        std::make_shared<HttpConnection>(std::move(socket), *shared)->run();
+        std::make_shared<HttpConnection>(std::move(socket), *shared, std::move(*slot))->run();
       }
     }
     do_accept();
+  }
+
+  // The peer's share of the per-address limit: empty for loopback, nothing when used up.
+  std::optional<AddressSlot> address_slot(const tcp::socket& socket) {
+    beast::error_code ec;
+    auto address = socket.remote_endpoint(ec).address();
+    if (ec) return std::nullopt;
+    if (address.is_v6() && address.to_v6().is_v4_mapped()) {
+      address = asio::ip::make_address_v4(asio::ip::v4_mapped, address.to_v6());
+    }
+    if (address.is_loopback()) return std::optional<AddressSlot>(std::in_place);
+    const std::string text = address.to_string();
+    if (!shared->take_address(text)) {
+      shared->log("refused a connection from " + text + ": " +
+                  std::to_string(shared->config.max_connections_per_address) +
+                  " connections from this address already");
+      return std::nullopt;
+    }
+    return std::optional<AddressSlot>(std::in_place, *shared, text);
   }
 
   void schedule_pump() {
