@@ -18,6 +18,7 @@
 #include <wheg/engine/convergence.hpp>
 #include <wheg/engine/scenario.hpp>
 #include <wheg/engine/scenario_runner.hpp>
+#include <wheg/engine/world.hpp>
 
 #include "command.hpp"
 
@@ -200,6 +201,22 @@ int cmd_converge(CommandContext& ctx) {
   if (base.empty()) {
     return report_bad_input(ctx, kName,
                             Error{"matches none of the study's scenarios", "--scenarios"});
+  }
+
+  // Every variant must build a world for every scene (a bushing too stiff for the step is
+  // refused here, with its limit, rather than in the trials).
+  for (const auto* v : variants) {
+    for (const auto& p : base) {
+      const engine::PreparedScenario run = engine::with_variant(p, *v);
+      engine::WorldOptions options;
+      options.fidelity = run.fidelity;
+      auto world = engine::World::create(run.robot, run.scene, options);
+      if (!world) {
+        return report_bad_input(ctx, kName,
+                                Error{world.error().describe(),
+                                      "variant " + v->name + ", scenario " + run.scenario.name});
+      }
+    }
   }
 
   // --- run: one variant after the other, each over every scenario on J workers -------------

@@ -37,10 +37,13 @@ std::string format_time(double t_s) {
 }
 
 // An explicit bushing of stiffness k between bodies is stable while omega h stays below 2
-// (symplectic Euler); keep it below 1.5 for every mode it drives: a wheel against the
-// chassis, the chassis turning against four wheels held by the ground, a wheel tilting.
+// (symplectic Euler) for every mode it drives: a wheel against the chassis, the chassis
+// turning against four wheels held by the ground, a wheel tilting. These estimates leave out
+// the coupling of the modes, so the limit keeps omega h below 1.3: with 1.5, wheg5-paper at
+// 1 ms accepted 3.3e5 N/m and diverged within 0.07 s (3.0e5 ran), while at 0.5 ms 1.5e6 ran
+// (docs/validation.md, "Stability of the bushing").
 Status check_bushing(const RobotDescription& robot, const PhysicsParams& p) {
-  constexpr double kMaxOmegaH = 1.5;
+  constexpr double kMaxOmegaH = 1.3;
   const double h = p.step_s;
   const Chassis& c = robot.chassis;
   const double lx = c.size_m[0];
