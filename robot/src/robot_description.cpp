@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
@@ -53,7 +54,45 @@ AxisDrive read_axis(JsonReader r) {
   return axis;
 }
 
-WheelModule read_wheel(JsonReader r) {
+std::string mm(double x_m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f mm", 1e3 * x_m);
+  return buf;
+}
+
+std::string newton(double f_n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f N", f_n);
+  return buf;
+}
+
+// The slider's stroke and spring, and whether they hold `load_n` (the chassis' share) on
+// level ground: with a bump stop any spring holds (what it cannot carry rests on the stop);
+// without one the spring's rest under the load must lie within the stroke.
+Suspension read_suspension(JsonReader r, double load_n) {
+  Suspension s;
+  s.stroke_m = r.number("stroke_m", {0.0, 0.2, true, false});
+  s.neutral_m = r.number_or("neutral_m", 0.5 * s.stroke_m, Range::closed(0.0, 1.0));
+  s.stiffness_n_m = r.number("stiffness_n_m", {0.0, 1e7, true, false});
+  s.damping_n_s_m = r.number("damping_n_s_m", {0.0, 1e6, true, false});
+  s.bump_stop = r.boolean_or("bump_stop", true);
+  r.reject_unknown_keys();
+  if (!r.ok() || s.bump_stop) return s;
+  const SuspensionRest rest = suspension_rest(s, load_n);
+  if (rest.spring_travel_m < 0.0) {
+    r.fail("stiffness_n_m",
+           "cannot hold the robot: the slider's share of the chassis weight (" + newton(load_n) +
+               ") compresses the spring " + mm(load_n / s.stiffness_n_m) +
+               " from its neutral, which lies " + mm(s.neutral_m) +
+               " below the top of the stroke, and without a bump stop (bump_stop: false) "
+               "nothing carries the rest: needs stiffness_n_m >= " +
+               (s.neutral_m > 0.0 ? newton(load_n / s.neutral_m) + "/m" : "infinity") +
+               ", a lower neutral_m or bump_stop: true");
+  }
+  return s;
+}
+
+WheelModule read_wheel(JsonReader r, double suspension_load_n) {
   WheelModule w;
   w.name = r.string("name");
   w.n_arcs = r.integer("n_arcs", 3, 12);
@@ -62,7 +101,19 @@ WheelModule read_wheel(JsonReader r) {
   w.outer_hub_mass_kg = masses.number("outer_hub_kg", Range::positive());
   w.inner_hub_mass_kg = masses.number("inner_hub_kg", Range::positive());
   w.arc_mass_kg = masses.number("arc_kg", Range::positive());
+  w.drive_box_mass_kg = masses.number_or("drive_box_kg", 0.0, Range::closed(0.0, 100.0));
   masses.reject_unknown_keys();
+  if (r.has("suspension")) {
+    w.suspension = read_suspension(r.object("suspension"), suspension_load_n);
+    if (r.ok() && w.drive_box_mass_kg == 0.0) {
+      masses.fail("drive_box_kg",
+                  "must be > 0 with a suspension (the slider's carriage needs a mass)");
+    }
+  } else if (r.ok() && w.drive_box_mass_kg > 0.0) {
+    masses.fail("drive_box_kg",
+                "must be 0 without a suspension (it rides on the slider): count it in "
+                "chassis.mass_kg");
+  }
   w.outer_axis = read_axis(r.object("outer_axis"));
   w.inner_axis = read_axis(r.object("inner_axis"));
   r.reject_unknown_keys();
@@ -87,8 +138,32 @@ double RobotDescription::total_mass_kg() const {
   double m = chassis.mass_kg;
   for (const auto& w : wheels) {
     m += w.outer_hub_mass_kg + w.inner_hub_mass_kg + w.n_arcs * w.arc_mass_kg;
+    m += w.drive_box_mass_kg;  // 0 without a suspension: the sum keeps its bits
   }
   return m;
+}
+
+double suspension_load_n(const RobotDescription& robot) {
+  return 0.25 * robot.sprung_mass_kg() * kStandardGravity_m_s2;
+}
+
+SuspensionRest suspension_rest(const Suspension& s, double load_n) {
+  SuspensionRest rest;
+  rest.load_n = load_n;
+  // Travel x below the bump stop; the spring pushes the wheel down by k (neutral - x).
+  rest.spring_travel_m = s.neutral_m - load_n / s.stiffness_n_m;
+  if (rest.spring_travel_m < 0.0 && s.bump_stop) {
+    rest.on = SuspensionRest::On::bump_stop;
+    rest.travel_m = 0.0;
+    rest.stop_load_n = load_n - s.stiffness_n_m * s.neutral_m;
+  } else if (rest.spring_travel_m > s.stroke_m) {
+    rest.on = SuspensionRest::On::droop_stop;  // preloaded: the spring pushes past the stroke
+    rest.travel_m = s.stroke_m;
+    rest.stop_load_n = s.stiffness_n_m * (s.neutral_m - s.stroke_m) - load_n;
+  } else {
+    rest.travel_m = rest.spring_travel_m;
+  }
+  return rest;
 }
 
 Expected<RobotDescription> parse_robot_description(std::string_view json_text) {
@@ -112,9 +187,16 @@ Expected<RobotDescription> parse_robot_description(std::string_view json_text) {
 
   auto planetary = root.object("planetary");
   d.planetary.present = planetary.boolean_or("present", true);
-  d.planetary.sun_teeth = planetary.integer("sun_teeth", 6, 500);
-  d.planetary.planet_teeth = planetary.integer("planet_teeth", 6, 500);
-  d.planetary.ring_teeth = planetary.integer("ring_teeth", 6, 1500);
+  if (d.planetary.present) {
+    d.planetary.sun_teeth = planetary.integer("sun_teeth", 6, 500);
+    d.planetary.planet_teeth = planetary.integer("planet_teeth", 6, 500);
+    d.planetary.ring_teeth = planetary.integer("ring_teeth", 6, 1500);
+  } else {  // no stage: the teeth, if given, are only checked
+    const Planetary none;
+    d.planetary.sun_teeth = planetary.integer_or("sun_teeth", none.sun_teeth, 6, 500);
+    d.planetary.planet_teeth = planetary.integer_or("planet_teeth", none.planet_teeth, 6, 500);
+    d.planetary.ring_teeth = planetary.integer_or("ring_teeth", none.ring_teeth, 6, 1500);
+  }
   planetary.reject_unknown_keys();
   if (root.ok() && d.planetary.sun_teeth + 2 * d.planetary.planet_teeth != d.planetary.ring_teeth) {
     planetary.fail("ring_teeth",
@@ -124,10 +206,11 @@ Expected<RobotDescription> parse_robot_description(std::string_view json_text) {
   }
 
   d.motor = read_motor(root.object("motor"));
+  const double load_n = suspension_load_n(d);  // the chassis is read: all it needs
 
   auto wheels = root.objects("wheels", kWheelCount, kWheelCount);
   for (std::size_t i = 0; i < wheels.size(); ++i) {
-    d.wheels[i] = read_wheel(wheels[i]);
+    d.wheels[i] = read_wheel(wheels[i], load_n);
     // Wheel order: 0 front-left, 1 front-right, 2 rear-left, 3 rear-right; x forward, y left.
     const double x = (i < 2 ? 0.5 : -0.5) * d.wheel_base_m;
     const double y = (is_left_wheel(i) ? 0.5 : -0.5) * d.track_width_m;

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,14 +45,28 @@ struct AxisDrive {
   bool operator==(const AxisDrive&) const = default;
 };
 
+// A sprung vertical slider between the chassis and a wheel module (docs/robots.md): the
+// module (its drive box and the wheel) moves along the chassis' z between a bump stop (wheel
+// up, at p_body_wheel_m) and a droop stop stroke_m below it.
+struct Suspension {
+  double stroke_m = 0.0;       // bump stop to droop stop
+  double neutral_m = 0.0;      // the spring is relaxed this far below the bump stop
+  double stiffness_n_m = 0.0;  // spring
+  double damping_n_s_m = 0.0;  // damper, on the slider's rate
+  bool bump_stop = true;       // false: nothing but the spring above the droop stop
+  bool operator==(const Suspension&) const = default;
+};
+
 struct WheelModule {
   std::string name;
-  std::array<double, 3> p_body_wheel_m{};  // wheel centre in the chassis frame
+  std::array<double, 3> p_body_wheel_m{};  // wheel centre in the chassis frame (bump stop)
   int n_arcs = 5;
   FourBar four_bar{};
   double outer_hub_mass_kg = 0.0;
   double inner_hub_mass_kg = 0.0;
-  double arc_mass_kg = 0.0;  // each arc
+  double arc_mass_kg = 0.0;        // each arc
+  double drive_box_mass_kg = 0.0;  // carried on the suspension's slider (0 without one)
+  std::optional<Suspension> suspension;
   AxisDrive outer_axis{};
   AxisDrive inner_axis{};
   bool operator==(const WheelModule&) const = default;
@@ -86,9 +101,28 @@ struct RobotDescription {
   double track_width_m = 0.0;  // left to right wheel centres
 
   double total_mass_kg() const;
+  // What the wheel modules' sliders carry: the chassis (their drive boxes and wheels hang
+  // below the sliders).
+  double sprung_mass_kg() const { return chassis.mass_kg; }
   double half_track_m() const { return 0.5 * track_width_m; }
   bool operator==(const RobotDescription&) const = default;
 };
+
+// Where a slider rests under a static load on level ground, from the spring and the stops.
+struct SuspensionRest {
+  enum class On { bump_stop, spring, droop_stop };
+  On on = On::spring;
+  double load_n = 0.0;           // what the slider carries
+  double travel_m = 0.0;         // below the bump stop, in [0, stroke_m] (< 0: nothing holds it)
+  double spring_travel_m = 0.0;  // where the spring alone would put it (may lie past a stop)
+  double stop_load_n = 0.0;      // what the stop carries (0 on the spring)
+};
+SuspensionRest suspension_rest(const Suspension& s, double load_n);
+
+// The static load on one slider: a quarter of the sprung weight (the wheel rectangle is
+// centred on the chassis' centre of mass) at standard gravity.
+double suspension_load_n(const RobotDescription& robot);
+inline constexpr double kStandardGravity_m_s2 = 9.81;
 
 // Parses and validates; every error names the JSON path and the allowed range.
 Expected<RobotDescription> parse_robot_description(std::string_view json_text);
