@@ -6,16 +6,19 @@
 //
 // The outer hub sits on the chassis either on a rigid hinge or on an explicit bushing
 // (scene.hpp, AxleModel): without a joint to the chassis each wheel is an ODE island of its
-// own, and dWorldStep factors four small systems instead of one large one.
+// own, and dWorldStep factors four small systems instead of one large one. With a
+// suspension (suspension.hpp) the hub's seat is the slider's carriage, not the chassis.
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <wheg/core/rotation.hpp>
 #include <wheg/robot/four_bar.hpp>
 
 #include "robot_model.hpp"
+#include "suspension.hpp"
 
 namespace wheg::engine::detail {
 namespace {
@@ -44,6 +47,10 @@ class ArticulatedModel final : public RobotModel {
   double loop_error_m() const override;
   double axle_error_m() const override;
   void part_poses(std::vector<Pose>& out) const override;
+  double suspension_travel_m(std::size_t wheel) const override {
+    const auto& s = wheels_[wheel].suspension;
+    return s ? s->travel_m() : 0.0;
+  }
 
  private:
   struct Wheel {
@@ -59,7 +66,9 @@ class ArticulatedModel final : public RobotModel {
     double e0 = 0.0;
     double cb_m = 0.0;
     AngleUnwrap theta;
-    std::array<double, 3> d_body{};  // wheel centre in the chassis frame
+    dBodyID seat = nullptr;          // what the outer hub sits on: chassis or carriage
+    std::array<double, 3> d_body{};  // the hub's seat (the wheel centre) in the seat's frame
+    std::optional<SliderSuspension> suspension;
   };
   void apply_bushing(Wheel& wh, double q_theta_nm);
   double theta_raw(const Wheel& wh) const;
@@ -105,10 +114,17 @@ Status ArticulatedModel::build(const ModelSetup& setup) {
     place_at_start(wh.inner, setup, d);
     register_body(wh.inner, prefix + ".inner_hub");
 
+    wh.seat = chassis_;
     wh.d_body = module.p_body_wheel_m;
+    if (module.suspension) {
+      wh.suspension = SliderSuspension::build(setup, chassis_, module, d);
+      wh.seat = wh.suspension->carriage();
+      wh.d_body = {0.0, 0.0, 0.0};  // the carriage sits at the wheel centre
+      register_body(wh.seat, prefix + ".carriage");
+    }
     if (!bushing_) {
       wh.outer_hinge = dJointCreateHinge(setup.world, nullptr);
-      dJointAttach(wh.outer_hinge, wh.outer, chassis_);
+      dJointAttach(wh.outer_hinge, wh.outer, wh.seat);
       dJointSetHingeAnchor(wh.outer_hinge, d[0], d[1], d[2]);
       dJointSetHingeAxis(wh.outer_hinge, axis[0], axis[1], axis[2]);
     }
@@ -213,6 +229,7 @@ void ArticulatedModel::apply_hub_torques(const std::array<double, kHubCount>& q_
     Wheel& wh = wheels_[w];
     // Virtual work: Q_O dphi_O + Q_I dphi_I = (Q_O + Q_I) dtheta + Q_I de.
     const double q_theta = q_hub_nm[outer_hub(w)] + q_hub_nm[inner_hub(w)];
+    if (wh.suspension) wh.suspension->before_step();
     if (bushing_) {
       apply_bushing(wh, q_theta);
     } else {
@@ -240,17 +257,17 @@ void ArticulatedModel::after_step(const std::vector<ContactRecord>& /*contacts*/
 void ArticulatedModel::apply_bushing(Wheel& wh, double q_theta_nm) {
   // Spring-damper between the hub centre and its seat on the chassis, and between the two
   // axle directions; the motor torque about the axle; all as equal and opposite pairs.
-  const Quat qc = to_quat(dBodyGetQuaternion(chassis_));
+  const Quat qc = to_quat(dBodyGetQuaternion(wh.seat));
   const Vec3 arm = math::rotate(qc, wh.d_body);
-  const Vec3 seat = math::add(to_vec(dBodyGetPosition(chassis_)), arm);
-  const Vec3 wc = to_vec(dBodyGetAngularVel(chassis_));
-  const Vec3 v_seat = math::add(to_vec(dBodyGetLinearVel(chassis_)), math::cross(wc, arm));
+  const Vec3 seat = math::add(to_vec(dBodyGetPosition(wh.seat)), arm);
+  const Vec3 wc = to_vec(dBodyGetAngularVel(wh.seat));
+  const Vec3 v_seat = math::add(to_vec(dBodyGetLinearVel(wh.seat)), math::cross(wc, arm));
   const Vec3 dp = math::sub(to_vec(dBodyGetPosition(wh.outer)), seat);
   const Vec3 dv = math::sub(to_vec(dBodyGetLinearVel(wh.outer)), v_seat);
   const Vec3 f = math::add(math::scale(-physics_.axle_stiffness_n_m, dp),
                            math::scale(-physics_.axle_damping_n_s_m, dv));
   dBodyAddForce(wh.outer, f[0], f[1], f[2]);
-  dBodyAddForceAtPos(chassis_, -f[0], -f[1], -f[2], seat[0], seat[1], seat[2]);
+  dBodyAddForceAtPos(wh.seat, -f[0], -f[1], -f[2], seat[0], seat[1], seat[2]);
   const Vec3 axle_c = math::rotate(qc, {0.0, 1.0, 0.0});
   const Vec3 axle_o = math::rotate(to_quat(dBodyGetQuaternion(wh.outer)), {0.0, 1.0, 0.0});
   const Vec3 dw = math::sub(to_vec(dBodyGetAngularVel(wh.outer)), wc);
@@ -259,7 +276,7 @@ void ArticulatedModel::apply_bushing(Wheel& wh, double q_theta_nm) {
                      math::scale(-physics_.axle_tilt_damping_nm_s_rad, dw_across));
   t = math::add(t, math::scale(q_theta_nm, axle_c));
   dBodyAddTorque(wh.outer, t[0], t[1], t[2]);
-  dBodyAddTorque(chassis_, -t[0], -t[1], -t[2]);
+  dBodyAddTorque(wh.seat, -t[0], -t[1], -t[2]);
 }
 
 double ArticulatedModel::theta_raw(const Wheel& wh) const {
@@ -281,9 +298,9 @@ double ArticulatedModel::theta_rate(const Wheel& wh) const {
 
 double ArticulatedModel::axle_error_m() const {
   double worst = 0.0;
-  const Quat qc = to_quat(dBodyGetQuaternion(chassis_));
-  const Vec3 pc = to_vec(dBodyGetPosition(chassis_));
   for (const Wheel& wh : wheels_) {
+    const Quat qc = to_quat(dBodyGetQuaternion(wh.seat));
+    const Vec3 pc = to_vec(dBodyGetPosition(wh.seat));
     const Vec3 seat = math::add(pc, math::rotate(qc, wh.d_body));
     worst = std::max(worst, math::norm(math::sub(to_vec(dBodyGetPosition(wh.outer)), seat)));
   }

@@ -5,16 +5,19 @@
 //   [m_tt m_c; m_c m_ee] [dw/dt; d2e/dt2] = [Q_theta + tau_contact; Q_e + tau_inner]
 // ODE integrates theta with the outer hub body (inertia m_tt about the axle, plus the
 // explicit -m_c d2e/dt2 of the last step); tau_inner is the contact load that the links
-// carry to the inner hub, from the statics of each arc.
+// carry to the inner hub, from the statics of each arc. With a suspension
+// (suspension.hpp) the outer hub is hinged to the slider's carriage, not the chassis.
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <wheg/core/rotation.hpp>
 #include <wheg/robot/four_bar.hpp>
 
 #include "robot_model.hpp"
+#include "suspension.hpp"
 
 namespace wheg::engine::detail {
 namespace {
@@ -46,6 +49,10 @@ class ReducedModel final : public RobotModel {
     return worst;
   }
   void part_poses(std::vector<Pose>& out) const override;
+  double suspension_travel_m(std::size_t wheel) const override {
+    const auto& s = wheels_[wheel].suspension;
+    return s ? s->travel_m() : 0.0;
+  }
 
  private:
   struct Wheel {
@@ -72,6 +79,7 @@ class ReducedModel final : public RobotModel {
     double omega_prev = 0.0;
     AngleUnwrap theta;
     ArcTable table;
+    std::optional<SliderSuspension> suspension;
   };
   void update_base(Wheel& wh, std::size_t w) const;
   double axial_rate(const Wheel& wh) const;
@@ -155,8 +163,14 @@ Status ReducedModel::build(const ModelSetup& setup) {
     place_at_start(wh.outer, setup, d);
     register_body(wh.outer, prefix + ".outer_hub");
 
+    dBodyID seat = chassis_;
+    if (module.suspension) {
+      wh.suspension = SliderSuspension::build(setup, chassis_, module, d);
+      seat = wh.suspension->carriage();
+      register_body(seat, prefix + ".carriage");
+    }
     wh.hinge = dJointCreateHinge(setup.world, nullptr);
-    dJointAttach(wh.hinge, wh.outer, chassis_);
+    dJointAttach(wh.hinge, wh.outer, seat);
     dJointSetHingeAnchor(wh.hinge, d[0], d[1], d[2]);
     dJointSetHingeAxis(wh.hinge, axis[0], axis[1], axis[2]);
   }
@@ -184,6 +198,7 @@ double ReducedModel::axial_rate(const Wheel& wh) const {
 void ReducedModel::apply_hub_torques(const std::array<double, kHubCount>& q_hub_nm) {
   for (std::size_t w = 0; w < kWheelCount; ++w) {
     Wheel& wh = wheels_[w];
+    if (wh.suspension) wh.suspension->before_step();
     dJointAddHingeTorque(wh.hinge, q_hub_nm[outer_hub(w)] + q_hub_nm[inner_hub(w)]);
     wh.q_e = q_hub_nm[inner_hub(w)];
     dVector3 axis;
@@ -257,7 +272,9 @@ void ReducedModel::after_step(const std::vector<ContactRecord>& contacts) {
     const double rs = s0 * turn.c + c0 * turn.s;
     auto r = [rc, rs](kin::Vec2 p) { return kin::Vec2{rc * p.x - rs * p.y, rs * p.x + rc * p.y}; };
     const kin::ArcJoints j{r(wh.base.A), r(wh.base.B), r(wh.base.C), r(wh.base.P)};
-    const Vec3 d = math::add(p_ch, math::rotate(q_ch, module.p_body_wheel_m));
+    // The wheel centre: on the chassis, or on its carriage, which slides.
+    const Vec3 d = wh.suspension ? to_vec(dBodyGetPosition(wh.suspension->carriage()))
+                                 : math::add(p_ch, math::rotate(q_ch, module.p_body_wheel_m));
     const Vec3 x_c = math::rotate(math::conjugate(q_ch), math::sub(c.p_world_m, d));
     const Vec3 f_c = math::rotate(math::conjugate(q_ch), to_vec(c.feedback->f1));
     tau_inner[w] += inner_hub_torque(j, plane_from_chassis_dir(x_c), plane_from_chassis_dir(f_c));

@@ -66,6 +66,8 @@ class RobotModel {
   // Largest gap between an outer hub and its seat on the chassis: the hinge's joint error,
   // or the bushing's deflection.
   virtual double axle_error_m() const = 0;
+  // Below the bump stop [m]; 0 without a suspension.
+  virtual double suspension_travel_m(std::size_t /*wheel*/) const { return 0.0; }
   virtual void part_poses(std::vector<Pose>& out) const = 0;
 
   dBodyID chassis() const { return chassis_; }

@@ -58,7 +58,9 @@ Status check_bushing(const RobotDescription& robot, const PhysicsParams& p) {
     lever2[1] += d[0] * d[0] + d[2] * d[2];
     lever2[2] += d[0] * d[0] + d[1] * d[1];
     const double m_wheel = w.outer_hub_mass_kg + w.inner_hub_mass_kg + w.n_arcs * w.arc_mass_kg;
-    const double mu = m_wheel * c.mass_kg / (m_wheel + c.mass_kg);
+    // The hub's seat: the chassis, or the suspension's carriage (the lighter partner).
+    const double m_seat = w.suspension ? w.drive_box_mass_kg : c.mass_kg;
+    const double mu = m_wheel * m_seat / (m_wheel + m_seat);
     k_limit = std::fmin(k_limit, mu * std::pow(kMaxOmegaH / h, 2));
     const double r = w.four_bar.DA_m;
     const double tilt = 0.5 * w.n_arcs * w.arc_mass_kg * r * r + 0.25 * w.outer_hub_mass_kg * r * r;
@@ -375,6 +377,9 @@ double World::loop_error_m() const {
 }
 double World::axle_error_m() const {
   return impl_->model->axle_error_m();
+}
+double World::suspension_travel_m(std::size_t wheel) const {
+  return impl_->model->suspension_travel_m(wheel);
 }
 const std::vector<RobotPart>& World::parts() const {
   return impl_->model->parts();

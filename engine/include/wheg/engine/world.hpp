@@ -82,6 +82,8 @@ class World {
   // Largest gap between an outer hub and its seat on the chassis [m]: the hinge's joint
   // error, or the deflection of the bushing (PhysicsParams::axle).
   double axle_error_m() const;
+  // How far wheel `wheel`'s suspension slider is below its bump stop [m]; 0 without one.
+  double suspension_travel_m(std::size_t wheel) const;
 
   // For a viewer: the moving parts (robot_parts' order) and their poses now, in the same
   // order. An arc's part frame is its body's: the centre of mass, axes along the chassis'
