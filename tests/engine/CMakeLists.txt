@@ -5,6 +5,7 @@ wheg_test(engine_unit_tests
   LABELS unit)
 wheg_test(engine_physics_tests
   SOURCES drive_test.cpp determinism_test.cpp blowup_test.cpp obstacles_test.cpp
+    suspension_test.cpp
   DEPS wheg::engine Threads::Threads
   LABELS integration)
 wheg_test(engine_parity_tests
