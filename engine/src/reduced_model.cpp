@@ -289,6 +289,7 @@ void ReducedModel::after_step(const std::vector<ContactRecord>& contacts) {
     if (wh.e < wh.e_lo || wh.e > wh.e_hi) {  // a hard, inelastic stop
       wh.e = std::clamp(wh.e, wh.e_lo, wh.e_hi);
       wh.e_rate = 0.0;
+      wh.e_accel = 0.0;  // the stop carries the torque: no reaction reaches the outer hub
     }
     update_base(wh, w);
     const double theta = wh.theta.update(dJointGetHingeAngle(wh.hinge));

@@ -136,6 +136,22 @@ TEST_P(SuspensionModels, WebotsRobotStandsOnItsBumpStopsAndRolls) {
   EXPECT_NEAR(speed, 0.05, 0.015);
 }
 
+TEST_P(SuspensionModels, WebotsRobotRollsWithItsArcsFolded) {
+  // Rolling, the inner motors (10 N m, no gearing) press the offset against its stop: the
+  // reduced model once let that stalled torque turn the wheels backwards.
+  ProbeSpec spec;
+  spec.fidelity = GetParam().fidelity;
+  spec.axle = GetParam().axle;
+  spec.command = {0.05, 0.0, 0.10, WheelMode::rolling};
+  spec.duration_s = 3.0;
+  const Probe p = probe(webots_robot(), scene("flat"), spec);
+  ASSERT_TRUE(p.status.ok()) << p.status.error().describe();
+  EXPECT_NEAR((p.x_end_m - p.x_start_m) / p.duration_s, 0.05, 0.01);
+  for (std::size_t w = 0; w < kWheelCount; ++w) {
+    EXPECT_NEAR(p.travel_hold_m[w], 0.0, 5e-4) << "wheel " << w;
+  }
+}
+
 TEST_P(SuspensionModels, SoftSpringRestsWhereTheStaticsSay) {
   ProbeSpec spec;
   spec.fidelity = GetParam().fidelity;
