@@ -80,6 +80,8 @@ TrialMetrics trial_metrics(const std::vector<PoseSample>& poses, const StaticGeo
     const bool on_line = !window.goal->y_max_m || std::fabs(m.final_y_m) <= *window.goal->y_max_m;
     m.obstacle_crossed = far_enough && on_line;
   }
+  if (window.turn) m.turn = turn_metrics(poses, *window.turn);
+  if (window.climb) m.climb = climb_metrics(poses, window.wheel_centres_body_m, *window.climb);
   return m;
 }
 
@@ -161,6 +163,25 @@ const std::vector<MetricInfo>& metric_catalogue() {
       {"y_over_x", MetricKind::per_trial_number, "1", "final_y_m / final_x_m"},
       {"yaw_change_rad", MetricKind::per_trial_number, "rad",
        "heading change over the trial, counter-clockwise positive"},
+      {"turn_yaw_rate_rad_s", MetricKind::per_trial_number, "rad/s",
+       "least-squares slope of the unwrapped yaw over the turn window, counter-clockwise "
+       "positive"},
+      {"turn_path_speed_m_s", MetricKind::per_trial_number, "m/s",
+       "sum of the (x, y) chords between samples 0.25 s apart over the turn window / its length"},
+      {"turn_radius_m", MetricKind::per_trial_number, "m",
+       "turn_path_speed_m_s / abs(turn_yaw_rate_rad_s)"},
+      {"climb_start_s", MetricKind::per_trial_number, "s",
+       "first sample with the chassis nose-up >= 0.1 rad"},
+      {"climb_on_top_s", MetricKind::per_trial_number, "s",
+       "first sample after the climb start from which, for 0.5 s, every wheel centre is past "
+       "the near face and >= 0.065 m above the top"},
+      {"climb_duration_s", MetricKind::per_trial_number, "s", "climb_on_top_s - climb_start_s"},
+      {"climb_max_nose_up_rad", MetricKind::per_trial_number, "rad",
+       "largest nose-up from the start to the end of the on-top window"},
+      {"climb_speed_on_top_m_s", MetricKind::per_trial_number, "m/s",
+       "least-squares slope of the chassis x over the on-top window"},
+      {"climb_wheel_height_above_top_m", MetricKind::per_trial_number, "m",
+       "mean over the on-top window of the wheel centres' mean z minus the top"},
       {"obstacle_crossed", MetricKind::per_trial_boolean, "-",
        "the chassis ended past the scenario's goal"},
       {"final_position_variance_m2", MetricKind::scenario_number, "m^2",
@@ -187,6 +208,15 @@ double trial_number(const TrialMetrics& m, std::string_view name) {
   if (name == "final_y_m") return m.final_y_m;
   if (name == "y_over_x") return m.y_over_x;
   if (name == "yaw_change_rad") return m.yaw_change_rad;
+  if (name == "turn_yaw_rate_rad_s") return m.turn.yaw_rate_rad_s;
+  if (name == "turn_path_speed_m_s") return m.turn.path_speed_m_s;
+  if (name == "turn_radius_m") return m.turn.radius_m;
+  if (name == "climb_start_s") return m.climb.start_s;
+  if (name == "climb_on_top_s") return m.climb.on_top_s;
+  if (name == "climb_duration_s") return m.climb.duration_s;
+  if (name == "climb_max_nose_up_rad") return m.climb.max_nose_up_rad;
+  if (name == "climb_speed_on_top_m_s") return m.climb.speed_on_top_m_s;
+  if (name == "climb_wheel_height_above_top_m") return m.climb.wheel_height_above_top_m;
   return kNaN;
 }
 

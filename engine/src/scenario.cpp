@@ -96,6 +96,15 @@ void read_start(JsonReader r, StartOverride& start) {
   }
   start.collapsed = r.boolean_or("collapsed", false);
   start.random_outer_hub = r.boolean_or("random_outer_hub", false);
+  if (r.has("random_outer_hub_rad")) {
+    start.random_outer_hub_rad =
+        r.number("random_outer_hub_rad", {0.0, std::numbers::pi, true, false});
+    if (r.ok() && start.random_outer_hub) {
+      r.fail("random_outer_hub_rad", "cannot be set together with random_outer_hub: true");
+    }
+  } else {
+    mark_known(r, "random_outer_hub_rad");
+  }
   if (start.collapsed && start.height_m) {
     r.fail("collapsed", "cannot be true together with height_m (collapsed arcs have no height)");
   }
@@ -126,6 +135,40 @@ void read_timeline(JsonReader& root, Scenario& s) {
     e.reject_unknown_keys();
     s.timeline.push_back(t);
   }
+}
+
+// "turn_window": {"from_s": 4, "to_s": 10}: from_s in [0, duration_s), to_s in
+// (from_s, duration_s].
+TurnWindow read_turn_window(JsonReader r, double duration_s) {
+  TurnWindow w;
+  w.from_s = r.number("from_s", {0.0, duration_s, false, true});
+  if (r.has("to_s")) {
+    w.to_s = r.number("to_s", {w.from_s, duration_s, true, false});
+  } else {
+    mark_known(r, "to_s");
+  }
+  w.chord_s = r.number_or("chord_s", w.chord_s, {0.0, 10.0, true, false});
+  r.reject_unknown_keys();
+  return w;
+}
+
+// "climb": {"face_x_m": 0.5, "top_z_m": 0.12, "far_face_x_m": 1.2, "until_s": 23, ...}.
+ClimbBlock read_climb(JsonReader r, double duration_s) {
+  ClimbBlock b;
+  b.face_x_m = r.number("face_x_m", Range::closed(-1000.0, 1000.0));
+  b.top_z_m = r.number("top_z_m", Range::closed(-100.0, 100.0));
+  b.far_face_x_m = r.number("far_face_x_m", {b.face_x_m, 1000.0, true, false});
+  b.start_nose_up_rad = r.number_or("start_nose_up_rad", b.start_nose_up_rad,
+                                    {0.0, 0.5 * std::numbers::pi, true, true});
+  b.clearance_m = r.number_or("clearance_m", b.clearance_m, Range::closed(0.0, 1.0));
+  b.hold_s = r.number_or("hold_s", b.hold_s, Range::closed(0.0, 60.0));
+  if (r.has("until_s")) {
+    b.until_s = r.number("until_s", {0.0, duration_s, true, false});
+  } else {
+    mark_known(r, "until_s");
+  }
+  r.reject_unknown_keys();
+  return b;
 }
 
 void read_expectations(const nlohmann::json& doc, JsonReader& root, Scenario& s) {
@@ -242,6 +285,16 @@ Expected<Scenario> parse_scenario(std::string_view json_text, std::string name) 
   } else {
     mark_known(root, "goal");
   }
+  if (root.has("turn_window") && root.ok()) {
+    s.turn_window = read_turn_window(root.object("turn_window"), s.duration_s);
+  } else {
+    mark_known(root, "turn_window");
+  }
+  if (root.has("climb") && root.ok()) {
+    s.climb = read_climb(root.object("climb"), s.duration_s);
+  } else {
+    mark_known(root, "climb");
+  }
   const bool turns = std::any_of(s.timeline.begin(), s.timeline.end(),
                                  [](const TimelineEntry& t) { return t.command.w_rad_s != 0.0; });
   const std::string variance =
@@ -271,11 +324,23 @@ Expected<Scenario> parse_scenario(std::string_view json_text, std::string name) 
   auto needs_goal = [](std::string_view m) {
     return m == "obstacle_crossed" || m == "obstacle_crossed_fraction";
   };
+  auto needs_turn = [](std::string_view m) { return m.starts_with("turn_"); };
+  auto needs_climb = [](std::string_view m) { return m.starts_with("climb_"); };
+  // The section a metric needs and does not have, or "".
+  auto missing = [&](std::string_view m) -> std::string {
+    if (needs_goal(m) && !s.goal)
+      return "needs a \"goal\": {\"x_m\": ...} to decide what crossing means";
+    if (needs_turn(m) && !s.turn_window) return "needs a \"turn_window\": {\"from_s\": ...}";
+    if (needs_climb(m) && !s.climb) {
+      return "needs a \"climb\": {\"face_x_m\", \"top_z_m\", \"far_face_x_m\"}";
+    }
+    return "";
+  };
   if (listed) {
     s.metrics = metric_names;
   } else {
     for (const auto& m : metric_catalogue()) {
-      if (needs_goal(m.name) && !s.goal) continue;
+      if (!missing(m.name).empty()) continue;
       s.metrics.emplace_back(m.name);
     }
   }
@@ -285,10 +350,10 @@ Expected<Scenario> parse_scenario(std::string_view json_text, std::string name) 
     }
   }
   for (std::size_t i = 0; i < s.metrics.size(); ++i) {
-    if (needs_goal(s.metrics[i]) && !s.goal) {
+    if (const std::string why = missing(s.metrics[i]); !why.empty()) {
       const auto it = std::find_if(s.expectations.begin(), s.expectations.end(),
                                    [&](const Expectation& e) { return e.metric == s.metrics[i]; });
-      return Error{"needs a \"goal\": {\"x_m\": ...} to decide what crossing means",
+      return Error{why,
                    it != s.expectations.end() ? it->path : "metrics[" + std::to_string(i) + "]"};
     }
   }

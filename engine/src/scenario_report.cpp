@@ -69,6 +69,22 @@ nlohmann::json scenario_json(const ScenarioResult& r) {
                       {"trials_run", r.trials.size()},
                       {"seed", s.seed},
                       {"variance", std::string(to_string(s.variance))}};
+  if (s.turn_window) {
+    const TurnWindow& w = *s.turn_window;
+    j["turn_window"] = {{"from_s", w.from_s},
+                        {"to_s", w.to_s ? nlohmann::json(*w.to_s) : nlohmann::json(nullptr)},
+                        {"chord_s", w.chord_s}};
+  }
+  if (s.climb) {
+    const ClimbBlock& b = *s.climb;
+    j["climb"] = {{"face_x_m", b.face_x_m},
+                  {"top_z_m", b.top_z_m},
+                  {"far_face_x_m", b.far_face_x_m},
+                  {"start_nose_up_rad", b.start_nose_up_rad},
+                  {"clearance_m", b.clearance_m},
+                  {"hold_s", b.hold_s},
+                  {"until_s", b.until_s ? nlohmann::json(*b.until_s) : nlohmann::json(nullptr)}};
+  }
   nlohmann::json spreads = nlohmann::json::object();
   for (const auto& info : metric_catalogue()) {
     if (!wanted(s, info.name)) continue;

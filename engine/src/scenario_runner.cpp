@@ -33,6 +33,14 @@ RobotStart start_of(const PreparedScenario& p, std::uint64_t seed) {
   if (o.yaw_rad) start.yaw_rad = *o.yaw_rad;
   if (o.height_m) start.height_m = *o.height_m;
   if (o.collapsed) start.height_m.reset();
+  if (o.random_outer_hub_rad) {
+    // Its own stream as below, a different one: u in [0, 1) -> (2u - 1) a.
+    std::mt19937_64 rng(seed ^ 0x5A5A5A5AFEEDF00DULL);
+    for (std::size_t w = 0; w < kWheelCount; ++w) {
+      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      start.outer_hub_rad[w] += (2.0 * u - 1.0) * *o.random_outer_hub_rad;
+    }
+  }
   if (o.random_outer_hub) {
     // Its own stream, apart from the controller's phases (which use the seed itself).
     std::mt19937_64 rng(seed ^ 0xA5A5A5A5DEADBEEFULL);
@@ -115,6 +123,11 @@ TrialResult run_trial(const PreparedScenario& p, int index, const RunOptions& op
     window.from_s = s.metrics_from_s;
     window.wheel_centre_above_com_m = p.robot.wheels[0].p_body_wheel_m[2];
     window.goal = s.goal;
+    window.turn = s.turn_window;
+    window.climb = s.climb;
+    for (std::size_t w = 0; w < kWheelCount; ++w) {
+      window.wheel_centres_body_m[w] = p.robot.wheels[w].p_body_wheel_m;
+    }
     r.metrics = trial_metrics(backend.pose_trace(), world->static_geometry(), window);
     r.trace = figure_trace(backend.pose_trace(), world->static_geometry(),
                            window.wheel_centre_above_com_m, kFigureEvery_s);

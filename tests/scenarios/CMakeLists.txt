@@ -5,7 +5,7 @@ set(scenario_data "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 wheg_test(scenarios_unit_tests
   SOURCES scenario_parse_test.cpp metrics_test.cpp recorder_test.cpp report_test.cpp
-          convergence_test.cpp
+          convergence_test.cpp turn_climb_metrics_test.cpp
   DEPS wheg::engine wheg::controller_host wheg::robot wheg::core
   LABELS unit)
 target_compile_definitions(scenarios_unit_tests PRIVATE WHEG_SCENARIO_DATA="${scenario_data}")

@@ -212,10 +212,15 @@ TEST(Expectations, UndefinedValuesFail) {
 }
 
 TEST(MetricCatalogue, NamesAreUniqueAndFindable) {
+  // Every per-trial number is mapped by name (the turn and climb figures default to NaN,
+  // "not measured", so give them values).
+  TrialMetrics t;
+  t.turn = TurnMetrics{0.0, 0.0, 0.0};
+  t.climb = ClimbMetrics{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   for (const auto& m : metric_catalogue()) {
     EXPECT_EQ(find_metric(m.name), &m);
     if (m.kind == MetricKind::per_trial_number) {
-      EXPECT_FALSE(std::isnan(trial_number(TrialMetrics{}, m.name))) << m.name;
+      EXPECT_FALSE(std::isnan(trial_number(t, m.name))) << m.name;
     }
   }
   EXPECT_EQ(find_metric("nope"), nullptr);

@@ -15,6 +15,7 @@
 
 #include <wheg/engine/geometry.hpp>
 #include <wheg/engine/sensors.hpp>
+#include <wheg/engine/turn_climb_metrics.hpp>
 
 namespace wheg::engine {
 
@@ -30,6 +31,9 @@ struct MetricsWindow {
   double from_s = 1.0;                    // statistics over samples with t >= from_s
   double wheel_centre_above_com_m = 0.0;  // lifts the chassis to the wheel-centre plane
   std::optional<CrossingGoal> goal;
+  std::optional<TurnWindow> turn;       // enables the turn_* metrics
+  std::optional<ClimbBlock> climb;      // enables the climb_* metrics
+  WheelCentres wheel_centres_body_m{};  // for climb: the robot's wheel centres
 };
 
 // One trial. NaN where a value is undefined (y_over_x when the robot did not move forward).
@@ -44,6 +48,8 @@ struct TrialMetrics {
   double y_over_x = 0.0;                 // final_y_m / final_x_m (Table III, "100 % Y/X" / 100)
   double yaw_change_rad = 0.0;           // unwrapped heading change over the whole trial
   std::optional<bool> obstacle_crossed;  // only with a goal
+  TurnMetrics turn;                      // NaN without a turn window
+  ClimbMetrics climb;                    // NaN without a climb block
 };
 
 TrialMetrics trial_metrics(const std::vector<PoseSample>& poses, const StaticGeometry& ground,

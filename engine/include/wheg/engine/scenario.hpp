@@ -42,6 +42,10 @@ struct StartOverride {
   // Each trial draws the outer hub angles uniformly from one step (2 pi / N) with the trial
   // seed: the wheels start at random relative angles, as a robot put down by hand does.
   bool random_outer_hub = false;
+  // Each trial adds to every wheel's outer hub angle an offset drawn uniformly from
+  // (-a, a) with the trial seed: the authors' Webots start (a = 0.15 rad). Not with
+  // random_outer_hub.
+  std::optional<double> random_outer_hub_rad;
   bool operator==(const StartOverride&) const = default;
 };
 
@@ -67,6 +71,8 @@ struct Scenario {
   std::vector<std::string> metrics;  // the metric names to report (default: all that apply)
   VarianceReference variance = VarianceReference::about_y0;
   std::optional<CrossingGoal> goal;
+  std::optional<TurnWindow> turn_window;  // enables the turn_* metrics
+  std::optional<ClimbBlock> climb;        // enables the climb_* metrics
   std::vector<Expectation> expectations;
   bool operator==(const Scenario&) const = default;
 };
