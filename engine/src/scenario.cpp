@@ -252,6 +252,13 @@ Expected<Scenario> parse_scenario(std::string_view json_text, std::string name) 
   } else {
     mark_known(root, "fidelity");
   }
+  if (root.has("physics")) {
+    JsonReader physics = root.object("physics");
+    s.physics = read_physics_override(physics);
+    physics.reject_unknown_keys();
+  } else {
+    mark_known(root, "physics");
+  }
   read_controller(doc, root, s);
   if (root.has("start")) {
     read_start(root.object("start"), s.start);
@@ -463,6 +470,7 @@ Expected<PreparedScenario> prepare_scenario(const Scenario& scenario, const Prep
   auto scene = load_scene(*scene_file);
   if (!scene) return in_file(s, "scene", scene.error().describe());
   p.scene = std::move(scene).value();
+  p.scene.physics = s.physics.applied_to(p.scene.physics);
   p.fidelity = options.fidelity.value_or(
       s.fidelity.value_or(p.scene.fidelity.value_or(Fidelity::articulated)));
 

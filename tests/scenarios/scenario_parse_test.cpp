@@ -269,6 +269,26 @@ std::string with_controller(const std::string& controller_json, const std::strin
 
 const std::string kStraight = R"([{"t_s": 0, "v_m_s": 0.1, "h_m": 0.1}])";
 
+TEST(ScenarioPrepare, ThePhysicsObjectIsLaidOverTheScenes) {
+  auto s = parse_scenario(doc_with("physics", R"({"axle": "hinge", "step_s": 0.0005})"), "t");
+  ASSERT_TRUE(s.ok()) << s.error().describe();
+  PrepareOptions options;
+  options.asset_dir = kAssets;
+  auto p = prepare_scenario(*s, options, factory());
+  ASSERT_TRUE(p.ok()) << p.error().describe();
+  EXPECT_EQ(p->scene.physics.axle, AxleModel::hinge);
+  EXPECT_DOUBLE_EQ(p->scene.physics.step_s, 0.0005);
+  EXPECT_DOUBLE_EQ(p->scene.physics.erp, PhysicsParams{}.erp);  // the scene's, kept
+
+  const Error bad = parse_error(doc_with("physics", R"({"axle": "rigid"})"));
+  EXPECT_EQ(bad.field, "physics.axle");
+  EXPECT_NE(bad.message.find("hinge"), std::string::npos) << bad.message;
+  const Error range = parse_error(doc_with("physics", R"({"step_s": 0})"));
+  EXPECT_EQ(range.field, "physics.step_s");
+  const Error unknown = parse_error(doc_with("physics", R"({"gravity": 1})"));
+  EXPECT_NE(unknown.describe().find("gravity"), std::string::npos) << unknown.describe();
+}
+
 TEST(ScenarioPrepare, AcceptsAGoodScenarioAndResolvesEverything) {
   auto s = parse_scenario(R"({"scene": "step-15cm", "robot": "wheg5-repo", "controller": "hopf",
                               "duration_s": 2, "timeline": [{"t_s": 0, "v_m_s": 0.1, "h_m": 0.105}]})",

@@ -20,6 +20,7 @@
 #include <wheg/core/expected.hpp>
 #include <wheg/engine/fidelity.hpp>
 #include <wheg/engine/metrics.hpp>
+#include <wheg/engine/physics_override.hpp>
 #include <wheg/engine/scene.hpp>
 #include <wheg/robot/robot_description.hpp>
 
@@ -60,6 +61,7 @@ struct Scenario {
   std::string robot_spec;            // "" for the compiled-in robot
   std::string scene_spec;            // a name in assets/scenes/ or a path
   std::optional<Fidelity> fidelity;  // unset: the scene's preference, else articulated
+  PhysicsOverride physics;           // laid over the scene's physics (the axle, the step)
   std::string controller;
   ControllerParams params;
   StartOverride start{};
