@@ -29,3 +29,18 @@ if(TARGET wheg)
     set_tests_properties(scenarios_cli_${case} PROPERTIES LABELS integration TIMEOUT 120)
   endforeach()
 endif()
+
+# `wheg converge --check`: the exact hinge at 1 ms agrees with 0.5 ms on a short flat run;
+# the bushing claimed to agree is caught; a variant the world refuses stops the study.
+if(TARGET wheg)
+  foreach(case agree disagree bad)
+    add_test(NAME converge_cli_${case}
+             COMMAND ${CMAKE_COMMAND}
+                     -DWHEG=$<TARGET_FILE:wheg>
+                     -DCASE=${case}
+                     -DDATA=${scenario_data}
+                     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/converge_${case}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/converge_test.cmake)
+    set_tests_properties(converge_cli_${case} PROPERTIES LABELS slow TIMEOUT 300)
+  endforeach()
+endif()
