@@ -35,6 +35,7 @@
 #include <boost/beast/websocket.hpp>
 #pragma GCC diagnostic pop
 
+#include <wheg/net/client_slots.hpp>
 #include <wheg/net/dispatcher.hpp>
 #include <wheg/net/http_limits.hpp>
 #include <wheg/net/protocol.hpp>
@@ -130,6 +131,7 @@ struct Shared {
                    config.data_root.empty() ? std::string() : std::string(kDataPrefix),
                    config.control_lease),
         slow_gate(SlowRequestLimits{config.max_pending_worker_ops, config.max_pending_per_client}),
+        slots(ClientSlotLimits{config.max_clients, config.reserve_clients}),
         holder_worker(holder),
         watcher_worker(watchers) {}
 
@@ -138,13 +140,13 @@ struct Shared {
   Dispatcher dispatcher;
   AccessPolicy policy;  // set by Server::start() before any connection
   SlowRequestGate slow_gate;
+  ClientSlots slots;  // websocket slots: the watchers' and the reserve for the holder
   // Slow requests run here, the control holder's apart from everyone else's (finding 9).
   asio::thread_pool& holder_worker;
   asio::thread_pool& watcher_worker;
   Counters counters;
   std::atomic<bool> stopping{false};
   std::atomic<std::size_t> open_connections{0};
-  std::atomic<std::size_t> open_websockets{0};
   std::atomic<std::uint64_t> next_client_id{1};
 
   std::mutex mutex;
@@ -176,6 +178,11 @@ struct Shared {
   void remove(std::uint64_t id) {
     const std::lock_guard lock(mutex);
     clients.erase(id);
+  }
+  std::shared_ptr<WsConnection> find(std::uint64_t id) {
+    const std::lock_guard lock(mutex);
+    const auto it = clients.find(id);
+    return it == clients.end() ? nullptr : it->second.lock();
   }
   std::size_t client_count() {
     const std::lock_guard lock(mutex);
@@ -217,15 +224,16 @@ class AddressSlot {
 
 class WsConnection : public std::enable_shared_from_this<WsConnection> {
  public:
-  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id, AddressSlot slot)
-      : ws_(std::move(stream)), shared_(shared), id_(id), slot_(std::move(slot)) {
+  // `kind`: the client slot ClientSlots::admit gave `id`, released when the client leaves.
+  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id, AddressSlot slot,
+               SlotKind kind)
+      : ws_(std::move(stream)), shared_(shared), id_(id), slot_(std::move(slot)), kind_(kind) {
     ++shared_.open_connections;
-    ++shared_.open_websockets;
   }
 
   ~WsConnection() {
     finish();
-    --shared_.open_websockets;
+    shared_.slots.release(id_);
     --shared_.open_connections;
   }
 
@@ -261,6 +269,16 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     asio::post(ws_.get_executor(), [self = shared_from_this()] { self->start_close(); });
   }
 
+  // Any thread: this watcher's slot went to the control holder (ClientSlots::promote).
+  void evict() {
+    asio::post(ws_.get_executor(), [self = shared_from_this()] {
+      self->shared_.log("client " + std::to_string(self->id_) +
+                        " closed: its slot went to the control holder");
+      self->start_close({websocket::close_code::try_again_later,
+                         "all client slots taken: this one went to the control holder"});
+    });
+  }
+
   // Any thread: drop the TCP connection now.
   void abort() {
     asio::post(ws_.get_executor(), [self = shared_from_this()] { self->drop("server stopping"); });
@@ -278,8 +296,13 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     if (!shared_.config.token.empty()) shared_.dispatcher.authenticate(id_);
     shared_.add(id_, shared_from_this());
     registered_ = true;
+    accepted_at_ = Clock::now();
     if (shared_.stopping) {
       start_close();
+    } else if (!shared_.slots.kind(id_)) {
+      // Evicted for the control holder before its handshake ended.
+      start_close({websocket::close_code::try_again_later,
+                   "all client slots taken: this one went to the control holder"});
     }
     do_read();
   }
@@ -388,9 +411,32 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     });
   }
 
+  // A client in the reserve must take control within the grace period; once it holds
+  // control it moves into the watchers' pool, closing the oldest watcher if it is full.
+  void check_reserve(Clock::time_point now) {
+    if (kind_ != SlotKind::reserve) return;
+    if (shared_.dispatcher.control_holder() == id_) {
+      kind_ = SlotKind::watcher;
+      const auto evicted = shared_.slots.promote(id_);
+      if (!evicted) return;
+      if (auto other = shared_.find(*evicted)) other->evict();
+      return;
+    }
+    if (now - accepted_at_ < shared_.config.reserve_grace) return;
+    shared_.log("client " + std::to_string(id_) + " closed: it did not take control within " +
+                std::to_string(shared_.config.reserve_grace.count()) + " ms of a reserve slot");
+    // Free the reserve now, not when the peer answers the close.
+    shared_.slots.release(id_);
+    start_close({websocket::close_code::policy_error,
+                 "every watcher slot is taken; the reserve is kept for the client that "
+                 "takes control"});
+  }
+
   void on_pulse(const Pulse& pulse) {
     if (dead_ || closing_ || !accepted_) return;
     const auto now = Clock::now();
+    check_reserve(now);
+    if (closing_) return;
     if (writing_ && now - write_started_ > shared_.config.write_stall_timeout) {
       ++shared_.counters.slow_disconnects;
       drop("not reading: no write progress for " +
@@ -474,9 +520,10 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     if (!queue_.empty()) do_write();
   }
 
-  void start_close() {
+  void start_close(websocket::close_reason reason = websocket::close_code::going_away) {
     if (dead_ || closing_) return;
     closing_ = true;
+    close_reason_ = std::move(reason);
     // Keep only the frame being written; a close frame follows it.
     while (queue_.size() > (writing_ ? 1u : 0u)) {
       queued_bytes_ -= queue_.back().text->size();
@@ -490,11 +537,10 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   }
 
   void send_close() {
-    ws_.async_close(websocket::close_code::going_away,
-                    [self = shared_from_this()](beast::error_code ec) {
-                      // The pending read ends when the peer answers; if it cannot, drop it.
-                      if (ec) self->drop("close failed: " + ec.message());
-                    });
+    ws_.async_close(close_reason_, [self = shared_from_this()](beast::error_code ec) {
+      // The pending read ends when the peer answers; if it cannot, drop it.
+      if (ec) self->drop("close failed: " + ec.message());
+    });
   }
 
   void drop(const std::string& reason) {
@@ -526,6 +572,9 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   Shared& shared_;
   const std::uint64_t id_;
   AddressSlot slot_;
+  SlotKind kind_;
+  Clock::time_point accepted_at_{};
+  websocket::close_reason close_reason_{websocket::close_code::going_away};
   http::request<http::string_body> request_;
   beast::flat_buffer buffer_;
   bool discarding_ = false;  // reading the rest of an oversized message
@@ -704,12 +753,15 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
               "websocket subprotocol " + std::string(kSubprotocol) + " required\n");
       return;
     }
-    if (shared_.open_websockets.load() >= shared_.config.max_clients) {
-      respond(request, http::status::service_unavailable, "too many clients\n");
+    const std::uint64_t id = shared_.next_client_id++;
+    const auto kind = shared_.slots.admit(id);
+    if (!kind) {
+      respond(request, http::status::service_unavailable,
+              "too many clients: every watcher slot and the reserve kept for the control "
+              "holder are taken\n");
       return;
     }
-    const std::uint64_t id = shared_.next_client_id++;
-    std::make_shared<WsConnection>(std::move(stream_), shared_, id, std::move(slot_))
+    std::make_shared<WsConnection>(std::move(stream_), shared_, id, std::move(slot_), *kind)
         ->run(std::move(request));
   }
 

@@ -443,6 +443,51 @@ TEST_F(ServerTest, WebsocketsWithoutTheTokenHoldNoClientSlot) {
   EXPECT_EQ(operator_client->request({{"op", "hello"}, {"control", true}})["ok"], true);
 }
 
+// Finding 7: clients with the token filling every watcher slot cannot lock the operator
+// out: the reserve admits it, and once it holds control it takes the oldest watcher's slot;
+// a client in the reserve that does not take control is closed after the grace period.
+TEST_F(ServerTest, TheReserveSlotLetsTheOperatorInWhenWatchersFillEverySlot) {
+  ServerConfig config;
+  config.token = "letmein";
+  config.max_clients = 4;
+  config.reserve_clients = 1;
+  config.reserve_grace = 500ms;
+  start(config);
+  ConnectOptions with_token;
+  with_token.target = "/ws?token=letmein";
+  std::vector<std::unique_ptr<WsClient>> watchers;
+  for (int i = 0; i < 4; ++i) {
+    watchers.push_back(client(with_token));
+    ASSERT_TRUE(watchers.back()) << i;
+    EXPECT_EQ(watchers.back()->request({{"op", "get"}, {"what", "status"}})["ok"], true);
+  }
+
+  auto operator_client = client(with_token);  // into the reserve
+  ASSERT_TRUE(operator_client);
+  EXPECT_EQ(operator_client->request({{"op", "hello"}, {"control", true}})["ok"], true);
+  // The oldest watcher gives its slot up (1013: try again later); the others stay.
+  ASSERT_TRUE(watchers.front()->wait_closed(2s));
+  EXPECT_EQ(watchers.front()->close_code(), 1013);
+  for (std::size_t i = 1; i < watchers.size(); ++i) EXPECT_FALSE(watchers[i]->closed()) << i;
+
+  // The reserve is free again; a non-holder in it is closed after the grace period (1008),
+  // and while it is there nobody else gets in.
+  HandshakeResult result;
+  auto intruder = WsClient::connect(port_, with_token, &result);
+  ASSERT_TRUE(intruder) << result.error << " (HTTP " << result.http_status << ")";
+  expect_error(intruder->request({{"op", "hello"}, {"control", true}}), "control_held", "control");
+  EXPECT_EQ(testing::upgrade_request(port_, {{"Authorization", "Bearer letmein"}}).status, 503);
+  const auto admitted = std::chrono::steady_clock::now();
+  ASSERT_TRUE(intruder->wait_closed(3s));
+  EXPECT_EQ(intruder->close_code(), 1008);
+  EXPECT_GE(std::chrono::steady_clock::now() - admitted, 300ms);
+  for (std::size_t i = 1; i < watchers.size(); ++i) EXPECT_FALSE(watchers[i]->closed()) << i;
+
+  EXPECT_EQ(operator_client->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}})["ok"], true);
+  auto next = WsClient::connect(port_, with_token);  // the reserve is free once more
+  EXPECT_TRUE(next);
+}
+
 // Finding 7: one non-loopback address holds at most max_connections_per_address
 // connections; loopback (every local user, the operator's browser) is exempt.
 TEST_F(ServerTest, ANonLoopbackAddressHasAConnectionLimit) {

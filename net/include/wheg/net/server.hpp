@@ -47,7 +47,13 @@ struct ServerConfig {
   std::chrono::milliseconds control_lease{5000};
   unsigned io_threads = 2;
 
-  std::size_t max_clients = 64;       // websocket clients; more get HTTP 503
+  std::size_t max_clients = 64;  // websocket clients; more get HTTP 503
+  // Websocket slots beyond max_clients kept for the client that takes control, so that
+  // watchers filling max_clients cannot lock the operator out. A client admitted into one
+  // must hold control within reserve_grace or is closed (1008); once it holds control it
+  // takes the oldest watcher's slot (that watcher is closed, 1013), freeing the reserve.
+  std::size_t reserve_clients = 2;
+  std::chrono::milliseconds reserve_grace{3000};
   std::size_t max_connections = 256;  // every TCP connection; more are closed at once
   // TCP connections (websockets included) from one non-loopback address; more are closed at
   // once. Loopback is exempt: every local user and the operator's own browser share it.
