@@ -121,6 +121,7 @@ struct Pulse {
 };
 
 class WsConnection;
+class HttpConnection;
 
 // Everything the connections share; owned by Server::Impl and outliving every connection.
 struct Shared {
@@ -152,6 +153,10 @@ struct Shared {
   std::mutex mutex;
   std::map<std::uint64_t, std::weak_ptr<WsConnection>> clients;
   std::map<std::string, std::size_t> per_address;  // open connections by peer address
+  // HTTP connections waiting for a request head, oldest first (by their ticket): when every
+  // TCP slot is taken, the oldest gives its slot to the newcomer.
+  std::map<std::uint64_t, std::weak_ptr<HttpConnection>> awaiting_head;
+  std::uint64_t next_ticket = 1;  // under mutex
 
   // One more connection from `address` unless it has its limit already.
   bool take_address(const std::string& address) {
@@ -165,6 +170,27 @@ struct Shared {
     const std::lock_guard lock(mutex);
     const auto it = per_address.find(address);
     if (it != per_address.end() && --it->second == 0) per_address.erase(it);
+  }
+
+  std::uint64_t await_head(const std::shared_ptr<HttpConnection>& connection) {
+    const std::lock_guard lock(mutex);
+    const std::uint64_t ticket = next_ticket++;
+    awaiting_head[ticket] = connection;
+    return ticket;
+  }
+  void head_arrived(std::uint64_t ticket) {
+    const std::lock_guard lock(mutex);
+    awaiting_head.erase(ticket);
+  }
+  // The connection that has waited longest for a request head, taken off the list.
+  std::shared_ptr<HttpConnection> oldest_awaiting_head() {
+    const std::lock_guard lock(mutex);
+    while (!awaiting_head.empty()) {
+      auto strong = awaiting_head.begin()->second.lock();
+      awaiting_head.erase(awaiting_head.begin());
+      if (strong) return strong;
+    }
+    return nullptr;
   }
 
   void log(std::string_view text) const {
@@ -610,7 +636,21 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     const auto peer = stream_.socket().remote_endpoint(ec);
     if (!ec) peer_ = peer.address().to_string() + ":" + std::to_string(peer.port());
   }
-  ~HttpConnection() { --shared_.open_connections; }
+  ~HttpConnection() {
+    if (ticket_ != 0) shared_.head_arrived(ticket_);
+    --shared_.open_connections;
+  }
+
+  // Any thread: every TCP slot is taken and this connection has waited longest for a
+  // request head (a trickling socket, or an idle keep-alive): it gives its slot up.
+  void cut() {
+    asio::post(stream_.get_executor(), [self = shared_from_this()] {
+      self->ticket_ = 0;  // taken off the list already
+      beast::error_code ignored;
+      self->stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
+      self->stream_.close();
+    });
+  }
 
   HttpConnection(const HttpConnection&) = delete;
   HttpConnection& operator=(const HttpConnection&) = delete;
@@ -625,12 +665,14 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     parser_->header_limit(static_cast<std::uint32_t>(kHttpLimits.header_bytes));
     parser_->body_limit(kHttpLimits.body_bytes);
     stream_.expires_after(shared_.config.header_timeout);
+    ticket_ = shared_.await_head(shared_from_this());
     http::async_read(
         stream_, buffer_, *parser_,
         [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
   void on_read(beast::error_code ec) {
+    if (ticket_ != 0) shared_.head_arrived(std::exchange(ticket_, 0));
     if (ec == http::error::end_of_stream) {
       beast::error_code ignored;
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
@@ -972,6 +1014,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   TokenThrottle throttle_;          // wrong tokens on this connection
   asio::steady_timer delay_timer_;  // delays the answer to a wrong token
   std::string peer_ = "?";          // address:port, for the log
+  std::uint64_t ticket_ = 0;        // on Shared::awaiting_head while not 0
 };
 
 Expected<AccessPolicy> make_policy(const ServerConfig& config) {
@@ -1033,7 +1076,7 @@ struct Server::Impl {
     } else {
       ++shared->counters.connections;
       auto slot = address_slot(socket);
-      if (shared->open_connections.load() >= shared->config.max_connections || !slot) {
+      if (!slot || !make_room()) {
         beast::error_code ignored;
         socket.close(ignored);
       } else {
@@ -1048,6 +1091,18 @@ struct Server::Impl {
       }
     }
     do_accept();
+  }
+
+  // True when a TCP slot is free, or was made free by cutting the connection that has
+  // waited longest for a request head: so sockets trickling heads cannot keep the operator's
+  // next connection out, whose head comes at once (the count goes over the limit until the
+  // cut one is gone, by at most the cuts in flight).
+  bool make_room() {
+    if (shared->open_connections.load() < shared->config.max_connections) return true;
+    auto oldest = shared->oldest_awaiting_head();
+    if (!oldest) return false;
+    oldest->cut();
+    return true;
   }
 
   // The peer's share of the per-address limit: empty for loopback, nothing when used up.

@@ -409,7 +409,6 @@ TEST_F(ServerTest, TricklingRequestHeadsAreCutAtTheHeaderTimeout) {
     ASSERT_TRUE(slow.back()->send("GET / HTTP/1.1\r\n"));
   }
   std::this_thread::sleep_for(50ms);
-  EXPECT_FALSE(WsClient::connect(port_)) << "every slot is held";
   const auto start_time = std::chrono::steady_clock::now();
   // A header line every 50 ms does not extend the deadline.
   std::size_t cut = 0;
@@ -421,6 +420,27 @@ TEST_F(ServerTest, TricklingRequestHeadsAreCutAtTheHeaderTimeout) {
   EXPECT_EQ(cut, slow.size());
   EXPECT_LT(std::chrono::steady_clock::now() - start_time, 2s);
   EXPECT_TRUE(client());
+}
+
+// Finding 7: sockets trickling request heads hold every TCP slot; the operator's next
+// connection (whose head comes at once) takes the slot of the one that waited longest.
+TEST_F(ServerTest, TricklingSocketsGiveTheirSlotsToTheOperatorsNextConnection) {
+  ServerConfig config;
+  config.max_connections = 8;
+  start(config);
+  std::vector<std::unique_ptr<RawConnection>> slow;
+  for (int i = 0; i < 8; ++i) {
+    slow.push_back(std::make_unique<RawConnection>("127.0.0.1", port_));
+    ASSERT_TRUE(slow.back()->send("GET / HTTP/1.1\r\n"));
+  }
+  std::this_thread::sleep_for(50ms);
+  auto operator_client = controller();
+  ASSERT_TRUE(operator_client);
+  std::this_thread::sleep_for(200ms);
+  int cut = 0;
+  for (auto& c : slow) cut += c->closed_within(20ms) ? 1 : 0;
+  EXPECT_EQ(cut, 1) << "one trickling socket gives its slot up, the others wait on";
+  EXPECT_EQ(operator_client->request({{"op", "drive"}, {"v", 0.1}, {"w", 0}})["ok"], true);
 }
 
 // Finding 7: with the token on, websockets without it are refused at the upgrade, so idle

@@ -54,7 +54,10 @@ struct ServerConfig {
   // takes the oldest watcher's slot (that watcher is closed, 1013), freeing the reserve.
   std::size_t reserve_clients = 2;
   std::chrono::milliseconds reserve_grace{3000};
-  std::size_t max_connections = 256;  // every TCP connection; more are closed at once
+  // Every TCP connection. Beyond, the one that has waited longest for a request head is cut
+  // for the newcomer (trickling sockets cannot keep the operator's page out); when none
+  // waits for a head, the newcomer is closed at once.
+  std::size_t max_connections = 256;
   // TCP connections (websockets included) from one non-loopback address; more are closed at
   // once. Loopback is exempt: every local user and the operator's own browser share it.
   std::size_t max_connections_per_address = 32;
