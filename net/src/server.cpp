@@ -35,6 +35,7 @@
 #include <boost/beast/websocket.hpp>
 #pragma GCC diagnostic pop
 
+#include <wheg/net/client_slots.hpp>
 #include <wheg/net/dispatcher.hpp>
 #include <wheg/net/http_limits.hpp>
 #include <wheg/net/protocol.hpp>
@@ -120,6 +121,7 @@ struct Pulse {
 };
 
 class WsConnection;
+class HttpConnection;
 
 // Everything the connections share; owned by Server::Impl and outliving every connection.
 struct Shared {
@@ -130,6 +132,7 @@ struct Shared {
                    config.data_root.empty() ? std::string() : std::string(kDataPrefix),
                    config.control_lease),
         slow_gate(SlowRequestLimits{config.max_pending_worker_ops, config.max_pending_per_client}),
+        slots(ClientSlotLimits{config.max_clients, config.reserve_clients}),
         holder_worker(holder),
         watcher_worker(watchers) {}
 
@@ -138,18 +141,22 @@ struct Shared {
   Dispatcher dispatcher;
   AccessPolicy policy;  // set by Server::start() before any connection
   SlowRequestGate slow_gate;
+  ClientSlots slots;  // websocket slots: the watchers' and the reserve for the holder
   // Slow requests run here, the control holder's apart from everyone else's (finding 9).
   asio::thread_pool& holder_worker;
   asio::thread_pool& watcher_worker;
   Counters counters;
   std::atomic<bool> stopping{false};
   std::atomic<std::size_t> open_connections{0};
-  std::atomic<std::size_t> open_websockets{0};
   std::atomic<std::uint64_t> next_client_id{1};
 
   std::mutex mutex;
   std::map<std::uint64_t, std::weak_ptr<WsConnection>> clients;
   std::map<std::string, std::size_t> per_address;  // open connections by peer address
+  // HTTP connections waiting for a request head, oldest first (by their ticket): when every
+  // TCP slot is taken, the oldest gives its slot to the newcomer.
+  std::map<std::uint64_t, std::weak_ptr<HttpConnection>> awaiting_head;
+  std::uint64_t next_ticket = 1;  // under mutex
 
   // One more connection from `address` unless it has its limit already.
   bool take_address(const std::string& address) {
@@ -165,6 +172,27 @@ struct Shared {
     if (it != per_address.end() && --it->second == 0) per_address.erase(it);
   }
 
+  std::uint64_t await_head(const std::shared_ptr<HttpConnection>& connection) {
+    const std::lock_guard lock(mutex);
+    const std::uint64_t ticket = next_ticket++;
+    awaiting_head[ticket] = connection;
+    return ticket;
+  }
+  void head_arrived(std::uint64_t ticket) {
+    const std::lock_guard lock(mutex);
+    awaiting_head.erase(ticket);
+  }
+  // The connection that has waited longest for a request head, taken off the list.
+  std::shared_ptr<HttpConnection> oldest_awaiting_head() {
+    const std::lock_guard lock(mutex);
+    while (!awaiting_head.empty()) {
+      auto strong = awaiting_head.begin()->second.lock();
+      awaiting_head.erase(awaiting_head.begin());
+      if (strong) return strong;
+    }
+    return nullptr;
+  }
+
   void log(std::string_view text) const {
     if (config.log) config.log(text);
   }
@@ -176,6 +204,11 @@ struct Shared {
   void remove(std::uint64_t id) {
     const std::lock_guard lock(mutex);
     clients.erase(id);
+  }
+  std::shared_ptr<WsConnection> find(std::uint64_t id) {
+    const std::lock_guard lock(mutex);
+    const auto it = clients.find(id);
+    return it == clients.end() ? nullptr : it->second.lock();
   }
   std::size_t client_count() {
     const std::lock_guard lock(mutex);
@@ -217,15 +250,16 @@ class AddressSlot {
 
 class WsConnection : public std::enable_shared_from_this<WsConnection> {
  public:
-  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id, AddressSlot slot)
-      : ws_(std::move(stream)), shared_(shared), id_(id), slot_(std::move(slot)) {
+  // `kind`: the client slot ClientSlots::admit gave `id`, released when the client leaves.
+  WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id, AddressSlot slot,
+               SlotKind kind)
+      : ws_(std::move(stream)), shared_(shared), id_(id), slot_(std::move(slot)), kind_(kind) {
     ++shared_.open_connections;
-    ++shared_.open_websockets;
   }
 
   ~WsConnection() {
     finish();
-    --shared_.open_websockets;
+    shared_.slots.release(id_);
     --shared_.open_connections;
   }
 
@@ -261,6 +295,16 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     asio::post(ws_.get_executor(), [self = shared_from_this()] { self->start_close(); });
   }
 
+  // Any thread: this watcher's slot went to the control holder (ClientSlots::promote).
+  void evict() {
+    asio::post(ws_.get_executor(), [self = shared_from_this()] {
+      self->shared_.log("client " + std::to_string(self->id_) +
+                        " closed: its slot went to the control holder");
+      self->start_close({websocket::close_code::try_again_later,
+                         "all client slots taken: this one went to the control holder"});
+    });
+  }
+
   // Any thread: drop the TCP connection now.
   void abort() {
     asio::post(ws_.get_executor(), [self = shared_from_this()] { self->drop("server stopping"); });
@@ -278,8 +322,13 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     if (!shared_.config.token.empty()) shared_.dispatcher.authenticate(id_);
     shared_.add(id_, shared_from_this());
     registered_ = true;
+    accepted_at_ = Clock::now();
     if (shared_.stopping) {
       start_close();
+    } else if (!shared_.slots.kind(id_)) {
+      // Evicted for the control holder before its handshake ended.
+      start_close({websocket::close_code::try_again_later,
+                   "all client slots taken: this one went to the control holder"});
     }
     do_read();
   }
@@ -388,9 +437,32 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     });
   }
 
+  // A client in the reserve must take control within the grace period; once it holds
+  // control it moves into the watchers' pool, closing the oldest watcher if it is full.
+  void check_reserve(Clock::time_point now) {
+    if (kind_ != SlotKind::reserve) return;
+    if (shared_.dispatcher.control_holder() == id_) {
+      kind_ = SlotKind::watcher;
+      const auto evicted = shared_.slots.promote(id_);
+      if (!evicted) return;
+      if (auto other = shared_.find(*evicted)) other->evict();
+      return;
+    }
+    if (now - accepted_at_ < shared_.config.reserve_grace) return;
+    shared_.log("client " + std::to_string(id_) + " closed: it did not take control within " +
+                std::to_string(shared_.config.reserve_grace.count()) + " ms of a reserve slot");
+    // Free the reserve now, not when the peer answers the close.
+    shared_.slots.release(id_);
+    start_close({websocket::close_code::policy_error,
+                 "every watcher slot is taken; the reserve is kept for the client that "
+                 "takes control"});
+  }
+
   void on_pulse(const Pulse& pulse) {
     if (dead_ || closing_ || !accepted_) return;
     const auto now = Clock::now();
+    check_reserve(now);
+    if (closing_) return;
     if (writing_ && now - write_started_ > shared_.config.write_stall_timeout) {
       ++shared_.counters.slow_disconnects;
       drop("not reading: no write progress for " +
@@ -474,9 +546,10 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     if (!queue_.empty()) do_write();
   }
 
-  void start_close() {
+  void start_close(websocket::close_reason reason = websocket::close_code::going_away) {
     if (dead_ || closing_) return;
     closing_ = true;
+    close_reason_ = std::move(reason);
     // Keep only the frame being written; a close frame follows it.
     while (queue_.size() > (writing_ ? 1u : 0u)) {
       queued_bytes_ -= queue_.back().text->size();
@@ -490,11 +563,10 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   }
 
   void send_close() {
-    ws_.async_close(websocket::close_code::going_away,
-                    [self = shared_from_this()](beast::error_code ec) {
-                      // The pending read ends when the peer answers; if it cannot, drop it.
-                      if (ec) self->drop("close failed: " + ec.message());
-                    });
+    ws_.async_close(close_reason_, [self = shared_from_this()](beast::error_code ec) {
+      // The pending read ends when the peer answers; if it cannot, drop it.
+      if (ec) self->drop("close failed: " + ec.message());
+    });
   }
 
   void drop(const std::string& reason) {
@@ -526,6 +598,9 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   Shared& shared_;
   const std::uint64_t id_;
   AddressSlot slot_;
+  SlotKind kind_;
+  Clock::time_point accepted_at_{};
+  websocket::close_reason close_reason_{websocket::close_code::going_away};
   http::request<http::string_body> request_;
   beast::flat_buffer buffer_;
   bool discarding_ = false;  // reading the rest of an oversized message
@@ -561,7 +636,21 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     const auto peer = stream_.socket().remote_endpoint(ec);
     if (!ec) peer_ = peer.address().to_string() + ":" + std::to_string(peer.port());
   }
-  ~HttpConnection() { --shared_.open_connections; }
+  ~HttpConnection() {
+    if (ticket_ != 0) shared_.head_arrived(ticket_);
+    --shared_.open_connections;
+  }
+
+  // Any thread: every TCP slot is taken and this connection has waited longest for a
+  // request head (a trickling socket, or an idle keep-alive): it gives its slot up.
+  void cut() {
+    asio::post(stream_.get_executor(), [self = shared_from_this()] {
+      self->ticket_ = 0;  // taken off the list already
+      beast::error_code ignored;
+      self->stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
+      self->stream_.close();
+    });
+  }
 
   HttpConnection(const HttpConnection&) = delete;
   HttpConnection& operator=(const HttpConnection&) = delete;
@@ -576,12 +665,14 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     parser_->header_limit(static_cast<std::uint32_t>(kHttpLimits.header_bytes));
     parser_->body_limit(kHttpLimits.body_bytes);
     stream_.expires_after(shared_.config.header_timeout);
+    ticket_ = shared_.await_head(shared_from_this());
     http::async_read(
         stream_, buffer_, *parser_,
         [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
   void on_read(beast::error_code ec) {
+    if (ticket_ != 0) shared_.head_arrived(std::exchange(ticket_, 0));
     if (ec == http::error::end_of_stream) {
       beast::error_code ignored;
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
@@ -704,12 +795,15 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
               "websocket subprotocol " + std::string(kSubprotocol) + " required\n");
       return;
     }
-    if (shared_.open_websockets.load() >= shared_.config.max_clients) {
-      respond(request, http::status::service_unavailable, "too many clients\n");
+    const std::uint64_t id = shared_.next_client_id++;
+    const auto kind = shared_.slots.admit(id);
+    if (!kind) {
+      respond(request, http::status::service_unavailable,
+              "too many clients: every watcher slot and the reserve kept for the control "
+              "holder are taken\n");
       return;
     }
-    const std::uint64_t id = shared_.next_client_id++;
-    std::make_shared<WsConnection>(std::move(stream_), shared_, id, std::move(slot_))
+    std::make_shared<WsConnection>(std::move(stream_), shared_, id, std::move(slot_), *kind)
         ->run(std::move(request));
   }
 
@@ -920,6 +1014,7 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
   TokenThrottle throttle_;          // wrong tokens on this connection
   asio::steady_timer delay_timer_;  // delays the answer to a wrong token
   std::string peer_ = "?";          // address:port, for the log
+  std::uint64_t ticket_ = 0;        // on Shared::awaiting_head while not 0
 };
 
 Expected<AccessPolicy> make_policy(const ServerConfig& config) {
@@ -981,7 +1076,7 @@ struct Server::Impl {
     } else {
       ++shared->counters.connections;
       auto slot = address_slot(socket);
-      if (shared->open_connections.load() >= shared->config.max_connections || !slot) {
+      if (!slot || !make_room()) {
         beast::error_code ignored;
         socket.close(ignored);
       } else {
@@ -996,6 +1091,18 @@ struct Server::Impl {
       }
     }
     do_accept();
+  }
+
+  // True when a TCP slot is free, or was made free by cutting the connection that has
+  // waited longest for a request head: so sockets trickling heads cannot keep the operator's
+  // next connection out, whose head comes at once (the count goes over the limit until the
+  // cut one is gone, by at most the cuts in flight).
+  bool make_room() {
+    if (shared->open_connections.load() < shared->config.max_connections) return true;
+    auto oldest = shared->oldest_awaiting_head();
+    if (!oldest) return false;
+    oldest->cut();
+    return true;
   }
 
   // The peer's share of the per-address limit: empty for loopback, nothing when used up.
