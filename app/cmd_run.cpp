@@ -67,12 +67,13 @@ int cmd_run(CommandContext& ctx) {
     ctx.out
         << "usage: wheg run PATH... [--trials N] [--jobs J] [--seed S]\n"
            "                [--fidelity articulated|reduced] [--out DIR] [--junit FILE]\n"
-           "                [--csv all|none]\n"
+           "                [--axle automatic|hinge|bushing] [--csv all|none]\n"
            "Runs scenario files (docs/scenarios.md), or every *.json under a folder, as fast\n"
            "as the CPU allows. Every file is checked before the first trial starts (types,\n"
            "unknown keys, robot and scene files, reachable heights, the controller installed\n"
            "and accepting its parameters and commands). --trials, --seed and --fidelity\n"
-           "override every scenario's; --jobs (default: the number of cores) runs trials in\n"
+           "override every scenario's, --axle the axle of every scene (docs/validation.md:\n"
+           "hinge is the exact one); --jobs (default: the number of cores) runs trials in\n"
            "parallel, with results independent of it. Writes to --out (default wheg-run/):\n"
            "summary.json, <scenario>.svg, <scenario>/trial-NN.csv (unless --csv none); --junit\n"
            "writes a JUnit XML report. A progress line goes to a terminal's stderr.\n"
@@ -85,6 +86,7 @@ int cmd_run(CommandContext& ctx) {
   auto jobs = ctx.args.integer_or("jobs", static_cast<long long>(cores), 1, 256);
   auto seed = ctx.args.integer_or("seed", -1, -1, 2'000'000'000LL);
   const auto fidelity_text = ctx.args.text("fidelity");
+  const auto axle_text = ctx.args.text("axle");
   const std::filesystem::path out_dir = ctx.args.text_or("out", "wheg-run");
   const auto junit = ctx.args.text("junit");
   const std::string csv = ctx.args.text_or("csv", "all");
@@ -108,6 +110,13 @@ int cmd_run(CommandContext& ctx) {
     prep.fidelity = engine::parse_fidelity(*fidelity_text);
     if (!prep.fidelity) {
       return report_bad_input(ctx, kName, Error{"must be articulated or reduced", "--fidelity"});
+    }
+  }
+  std::optional<engine::AxleModel> axle;
+  if (axle_text) {
+    axle = engine::parse_axle_model(*axle_text);
+    if (!axle) {
+      return report_bad_input(ctx, kName, Error{"must be automatic, hinge or bushing", "--axle"});
     }
   }
   if (ctx.args.positional().empty()) {
@@ -150,6 +159,7 @@ int cmd_run(CommandContext& ctx) {
       ++bad;
       continue;
     }
+    if (axle) p.value().scene.physics.axle = *axle;
     prepared.push_back(std::move(p).value());
   }
   if (bad > 0) {

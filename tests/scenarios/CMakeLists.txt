@@ -18,7 +18,7 @@ target_compile_definitions(scenarios_run_tests PRIVATE WHEG_SCENARIO_DATA="${sce
 
 # `wheg run` itself: exit codes 0 / 1 / 2, the files it writes, JUnit.
 if(TARGET wheg)
-  foreach(case pass fail bad)
+  foreach(case pass fail bad axle)
     add_test(NAME scenarios_cli_${case}
              COMMAND ${CMAKE_COMMAND}
                      -DWHEG=$<TARGET_FILE:wheg>

@@ -2,6 +2,26 @@
 # -DWHEG=<binary> -DCASE=pass|fail|bad -DDATA=<folder> -DWORK_DIR=<folder>
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}")
+if(CASE STREQUAL "axle")
+  # --axle hinge runs the exact axle on every scene; a value it does not know is refused
+  # with the flag and the choices, before anything runs.
+  execute_process(COMMAND "${WHEG}" run "${DATA}/tiny-pass.json" --axle hinge --csv none
+                          --out "${WORK_DIR}/out"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "wheg run --axle hinge exited ${rc}:\n${out}\n${err}")
+  endif()
+  execute_process(COMMAND "${WHEG}" run "${DATA}/tiny-pass.json" --axle rigid
+                          --out "${WORK_DIR}/bad"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "--axle: must be automatic, hinge or bushing")
+    message(FATAL_ERROR "wheg run --axle rigid exited ${rc}: ${err}")
+  endif()
+  if(EXISTS "${WORK_DIR}/bad/summary.json")
+    message(FATAL_ERROR "a refused run wrote results")
+  endif()
+  return()
+endif()
 if(CASE STREQUAL "pass")
   set(files "${DATA}/tiny-pass.json")
   set(expected_rc 0)
