@@ -73,9 +73,19 @@ struct Encoded {
   bool rtr = false;
 };
 
-// Single-value commands: 0.5.x sends the value's bytes, 0.6 (its DBC) pads to 8.
-std::uint8_t short_dlc(Firmware fw, std::uint8_t bytes) {
-  return fw == Firmware::v0_6 ? std::uint8_t{8} : bytes;
+// Every message with a payload travels with DLC 8 (ODrive's table), padded with zeros.
+constexpr std::uint8_t kPayloadDlc = 8;
+
+Encoded u32_payload(std::uint32_t v) {
+  Encoded e{kPayloadDlc, {}, false};
+  put_u32(e.data, 0, v);
+  return e;
+}
+Encoded f32_pair(float a, float b) {
+  Encoded e{kPayloadDlc, {}, false};
+  put_f32(e.data, 0, a);
+  put_f32(e.data, 4, b);
+  return e;
 }
 
 struct Encoder {
@@ -108,10 +118,18 @@ struct Encoder {
     put_u32(e.data, 4, m.disarm_reason);
     return e;
   }
-  Encoded operator()(const SetAxisState& m) const {
-    Encoded e{short_dlc(fw, 4), {}, false};
-    put_u32(e.data, 0, m.requested_state);
+  Encoded operator()(const SetAxisState& m) const { return u32_payload(m.requested_state); }
+  Encoded operator()(const EncoderError& m) const { return u32_payload(m.encoder_error); }
+  Encoded operator()(const SensorlessError& m) const { return u32_payload(m.sensorless_error); }
+  Encoded operator()(const ControllerError& m) const { return u32_payload(m.controller_error); }
+  Encoded operator()(const EncoderCount& m) const {
+    Encoded e{kPayloadDlc, {}, false};
+    put_u32(e.data, 0, static_cast<std::uint32_t>(m.shadow_count));
+    put_u32(e.data, 4, static_cast<std::uint32_t>(m.count_in_cpr));
     return e;
+  }
+  Encoded operator()(const SensorlessEstimates& m) const {
+    return f32_pair(m.pos_rev, m.vel_rev_s);
   }
   Encoded operator()(const EncoderEstimates& m) const {
     Encoded e{8, {}, false};
@@ -139,9 +157,7 @@ struct Encoder {
     return e;
   }
   Encoded operator()(const SetInputTorque& m) const {
-    Encoded e{short_dlc(fw, 4), {}, false};
-    put_f32(e.data, 0, m.torque_nm);
-    return e;
+    return u32_payload(std::bit_cast<std::uint32_t>(m.torque_nm));
   }
   Encoded operator()(const SetLimits& m) const {
     Encoded e{8, {}, false};
@@ -173,7 +189,8 @@ struct Encoder {
     put_u8(e.data, 0, m.identify);
     return e;
   }
-  Encoded operator()(const Request&) const { return {0, {}, true}; }
+  // A read asks with the length of the reply, as ODrive's table lists it.
+  Encoded operator()(const Request&) const { return {kPayloadDlc, {}, true}; }
   Encoded operator()(const Unknown& m) const {
     Encoded e{m.dlc > kCanMaxDlc ? kCanMaxDlc : m.dlc, {}, m.rtr};
     if (!m.rtr) {
@@ -201,6 +218,13 @@ struct CmdOf {
   std::uint8_t operator()(const ClearErrors&) const { return cmd::clear_errors; }
   std::uint8_t operator()(const Request& m) const { return m.cmd_id; }
   std::uint8_t operator()(const Unknown& m) const { return m.cmd_id; }
+  std::uint8_t operator()(const EncoderError&) const { return cmd::get_encoder_error; }
+  std::uint8_t operator()(const SensorlessError&) const { return cmd::get_sensorless_error; }
+  std::uint8_t operator()(const EncoderCount&) const { return cmd::get_encoder_count; }
+  std::uint8_t operator()(const SensorlessEstimates&) const {
+    return cmd::get_sensorless_estimates;
+  }
+  std::uint8_t operator()(const ControllerError&) const { return cmd::get_controller_error; }
 };
 
 std::string hex32(std::uint64_t v, int digits) {
@@ -268,6 +292,18 @@ std::uint8_t cmd_id_of(const Body& body) {
   return std::visit(CmdOf{}, body);
 }
 
+bool is_axis_message(const Body& body) {
+  return std::holds_alternative<Heartbeat>(body) ||
+         std::holds_alternative<EncoderEstimates>(body) || std::holds_alternative<Iq>(body) ||
+         std::holds_alternative<BusVoltageCurrent>(body) ||
+         std::holds_alternative<MotorError>(body) || std::holds_alternative<ErrorStatus>(body) ||
+         std::holds_alternative<EncoderError>(body) ||
+         std::holds_alternative<SensorlessError>(body) ||
+         std::holds_alternative<EncoderCount>(body) ||
+         std::holds_alternative<SensorlessEstimates>(body) ||
+         std::holds_alternative<ControllerError>(body);
+}
+
 std::string_view name_of(std::uint8_t cmd_id, Firmware firmware) {
   switch (cmd_id) {
     case 0x00:
@@ -286,6 +322,8 @@ std::string_view name_of(std::uint8_t cmd_id, Firmware firmware) {
       return firmware == Firmware::v0_5 ? "Set_Axis_Node_ID" : "Address";
     case cmd::set_axis_state:
       return "Set_Axis_State";
+    case 0x08:
+      return firmware == Firmware::v0_5 ? "Set_Axis_Startup_Config" : "Unknown";
     case cmd::get_encoder_estimates:
       return "Get_Encoder_Estimates";
     case 0x0A:
@@ -367,7 +405,33 @@ Expected<Message> decode(const CanFrame& frame, Firmware firmware) {
                  "frame"};
   };
 
+  const bool v05 = firmware == Firmware::v0_5;
   switch (c) {
+    case cmd::get_encoder_error:
+      if (!v05) break;
+      if (auto e = need(4)) return *e;
+      m.body = EncoderError{get_u32(d, 0)};
+      return m;
+    case cmd::get_sensorless_error:
+      if (!v05) break;
+      if (auto e = need(4)) return *e;
+      m.body = SensorlessError{get_u32(d, 0)};
+      return m;
+    case cmd::get_controller_error:
+      if (!v05) break;
+      if (auto e = need(4)) return *e;
+      m.body = ControllerError{get_u32(d, 0)};
+      return m;
+    case cmd::get_encoder_count:
+      if (auto e = need(8)) return *e;
+      m.body = EncoderCount{static_cast<std::int32_t>(get_u32(d, 0)),
+                            static_cast<std::int32_t>(get_u32(d, 4))};
+      return m;
+    case cmd::get_sensorless_estimates:
+      if (!v05) break;
+      if (auto e = need(8)) return *e;
+      m.body = SensorlessEstimates{get_f32(d, 0), get_f32(d, 4)};
+      return m;
     case cmd::heartbeat: {
       if (auto e = need(5)) return *e;
       Heartbeat h;
@@ -446,15 +510,15 @@ Expected<Message> decode(const CanFrame& frame, Firmware firmware) {
         m.body = ClearErrors{};
       }
       return m;
-    default: {
-      Unknown u;
-      u.cmd_id = c;
-      u.dlc = frame.dlc;
-      u.data = frame.data;
-      m.body = u;
-      return m;
-    }
+    default:
+      break;
   }
+  Unknown u;
+  u.cmd_id = c;
+  u.dlc = frame.dlc;
+  u.data = frame.data;
+  m.body = u;
+  return m;
 }
 
 namespace {
@@ -487,6 +551,23 @@ struct Describer {
   }
   std::string operator()(const EncoderEstimates& m) const {
     return "Get_Encoder_Estimates pos=" + fmt("%.4f", m.pos_rev) +
+           " rev vel=" + fmt("%.4f", m.vel_rev_s) + " rev/s";
+  }
+  std::string operator()(const EncoderError& m) const {
+    return "Get_Encoder_Error encoder_error=" + hex32(m.encoder_error, 8);
+  }
+  std::string operator()(const SensorlessError& m) const {
+    return "Get_Sensorless_Error sensorless_error=" + hex32(m.sensorless_error, 8);
+  }
+  std::string operator()(const ControllerError& m) const {
+    return "Get_Controller_Error controller_error=" + hex32(m.controller_error, 8);
+  }
+  std::string operator()(const EncoderCount& m) const {
+    return "Get_Encoder_Count shadow_count=" + std::to_string(m.shadow_count) +
+           " count_in_cpr=" + std::to_string(m.count_in_cpr);
+  }
+  std::string operator()(const SensorlessEstimates& m) const {
+    return "Get_Sensorless_Estimates pos=" + fmt("%.4f", m.pos_rev) +
            " rev vel=" + fmt("%.4f", m.vel_rev_s) + " rev/s";
   }
   std::string operator()(const SetControllerMode& m) const {

@@ -188,12 +188,7 @@ void OdriveEmulator::handle(const CanFrame& frame, Nanoseconds now, CanBus& out)
 
   // Only host -> axis traffic is a command; our own kind of messages from another emulator
   // (heartbeats, estimates) are not.
-  const bool command = !std::holds_alternative<cs::Heartbeat>(m.body) &&
-                       !std::holds_alternative<cs::EncoderEstimates>(m.body) &&
-                       !std::holds_alternative<cs::Iq>(m.body) &&
-                       !std::holds_alternative<cs::BusVoltageCurrent>(m.body) &&
-                       !std::holds_alternative<cs::MotorError>(m.body) &&
-                       !std::holds_alternative<cs::ErrorStatus>(m.body);
+  const bool command = !cs::is_axis_message(m.body);
   if (!command) return;
   ++commands_;
   if (log_.size() < config_.log_capacity) log_.push_back({now, m});

@@ -2,7 +2,7 @@
 # in-memory bus on a ManualClock (deterministic). Integration: the same backend over a real
 # pseudo-terminal with the emulator in a thread, on the real clock.
 wheg_test(hardware_tests
-  SOURCES bus_test.cpp cansimple_test.cpp slcan_test.cpp emulator_test.cpp
+  SOURCES bus_test.cpp cansimple_test.cpp cansimple_spec_test.cpp slcan_test.cpp emulator_test.cpp
           hardware_backend_test.cpp
   DEPS wheg::hardware Threads::Threads
   LABELS unit)

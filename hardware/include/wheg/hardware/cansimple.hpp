@@ -10,9 +10,11 @@
 //                0.6:   Get_Error, u32 active_errors @0, u32 disarm_reason @4
 //   Reboot       0.5.x: empty; 0.6: u8 action @0
 //   Clear_Errors 0.5.x: empty; 0.6: u8 identify @0
-// Length codes on encode: 0.5.x sends the bytes the table lists (4 for Set_Axis_State);
-// 0.6 pads single-value commands to 8 as its DBC does. Decode accepts any length that holds
-// the fields it reads.
+// Length codes on encode are ODrive's (cansimple_spec.hpp): 8 for every message with a
+// payload, also single-value ones (Set_Axis_State, Set_Input_Torque) and read requests
+// (RTR); 0 for Estop and, on 0.5.x, Reboot and Clear_Errors. Decode accepts any length that
+// holds the fields it reads. Reads that only 0.5.x has (0x04, 0x05, 0x15, 0x1D) are typed on
+// 0.5.x only; on 0.6 those ids mean other things and decode as Unknown.
 
 #include <array>
 #include <cstdint>
@@ -36,18 +38,23 @@ inline constexpr std::uint8_t kCmdIdMax = 0x1F;
 namespace cmd {
 inline constexpr std::uint8_t heartbeat = 0x01;
 inline constexpr std::uint8_t estop = 0x02;
-inline constexpr std::uint8_t get_error = 0x03;  // Get_Motor_Error on 0.5.x
+inline constexpr std::uint8_t get_error = 0x03;             // Get_Motor_Error on 0.5.x
+inline constexpr std::uint8_t get_encoder_error = 0x04;     // 0.5.x only
+inline constexpr std::uint8_t get_sensorless_error = 0x05;  // 0.5.x only
 inline constexpr std::uint8_t set_axis_state = 0x07;
 inline constexpr std::uint8_t get_encoder_estimates = 0x09;
+inline constexpr std::uint8_t get_encoder_count = 0x0A;
 inline constexpr std::uint8_t set_controller_mode = 0x0B;
 inline constexpr std::uint8_t set_input_pos = 0x0C;
 inline constexpr std::uint8_t set_input_vel = 0x0D;
 inline constexpr std::uint8_t set_input_torque = 0x0E;
 inline constexpr std::uint8_t set_limits = 0x0F;
 inline constexpr std::uint8_t get_iq = 0x14;
+inline constexpr std::uint8_t get_sensorless_estimates = 0x15;  // 0.5.x only
 inline constexpr std::uint8_t reboot = 0x16;
 inline constexpr std::uint8_t get_bus_voltage_current = 0x17;
 inline constexpr std::uint8_t clear_errors = 0x18;
+inline constexpr std::uint8_t get_controller_error = 0x1D;  // 0.5.x only
 }  // namespace cmd
 
 constexpr std::uint32_t frame_id(std::uint8_t node_id, std::uint8_t cmd_id) {
@@ -127,6 +134,28 @@ struct EncoderEstimates {  // axis -> host, cyclic or on request
   float vel_rev_s = 0.0f;
   bool operator==(const EncoderEstimates&) const = default;
 };
+struct EncoderError {  // 0.5.x
+  std::uint32_t encoder_error = 0;
+  bool operator==(const EncoderError&) const = default;
+};
+struct SensorlessError {  // 0.5.x
+  std::uint32_t sensorless_error = 0;
+  bool operator==(const SensorlessError&) const = default;
+};
+struct EncoderCount {
+  std::int32_t shadow_count = 0;  // counts since start-up
+  std::int32_t count_in_cpr = 0;  // 0 .. cpr-1
+  bool operator==(const EncoderCount&) const = default;
+};
+struct SensorlessEstimates {  // 0.5.x
+  float pos_rev = 0.0f;
+  float vel_rev_s = 0.0f;
+  bool operator==(const SensorlessEstimates&) const = default;
+};
+struct ControllerError {  // 0.5.x
+  std::uint32_t controller_error = 0;
+  bool operator==(const ControllerError&) const = default;
+};
 struct SetControllerMode {
   std::uint32_t control_mode = 0;
   std::uint32_t input_mode = 0;
@@ -191,9 +220,14 @@ struct Unknown {
   bool operator==(const Unknown&) const = default;
 };
 
-using Body = std::variant<Heartbeat, Estop, MotorError, ErrorStatus, SetAxisState, EncoderEstimates,
-                          SetControllerMode, SetInputPos, SetInputVel, SetInputTorque, SetLimits,
-                          Iq, Reboot, BusVoltageCurrent, ClearErrors, Request, Unknown>;
+using Body =
+    std::variant<Heartbeat, Estop, MotorError, ErrorStatus, SetAxisState, EncoderEstimates,
+                 SetControllerMode, SetInputPos, SetInputVel, SetInputTorque, SetLimits, Iq, Reboot,
+                 BusVoltageCurrent, ClearErrors, Request, Unknown, EncoderError, SensorlessError,
+                 EncoderCount, SensorlessEstimates, ControllerError>;
+
+// True for what an axis sends (cyclic messages and replies to reads), false for commands.
+bool is_axis_message(const Body& body);
 
 struct Message {
   std::uint8_t node_id = 0;
