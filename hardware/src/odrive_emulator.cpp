@@ -161,13 +161,56 @@ void OdriveEmulator::reply(EmulatedAxis& a, std::uint8_t cmd_id, Nanoseconds now
     case cs::cmd::get_iq:
       send(out, {a.node_id, cs::Iq{static_cast<float>(a.iq_a), static_cast<float>(a.iq_a)}});
       return;
-    case cs::cmd::get_bus_voltage_current: {
-      double current_a = 0.0;
-      for (const auto& b : axes_) current_a += std::abs(b.iq_a) * 0.1;
+    case cs::cmd::get_bus_voltage_current:
       send(out, {a.node_id, cs::BusVoltageCurrent{static_cast<float>(config_.bus_voltage_v),
-                                                  static_cast<float>(current_a)}});
+                                                  static_cast<float>(board_current_a(a))}});
       return;
-    }
+    case cs::cmd::get_encoder_count:
+      send(out, {a.node_id, encoder_count(a)});
+      return;
+    default:
+      if (config_.firmware == cs::Firmware::v0_5) reply_0_5(a, cmd_id, out);
+      return;
+  }
+}
+
+cs::EncoderCount OdriveEmulator::encoder_count(const EmulatedAxis& a) const {
+  const double counts = std::round(a.pos_rev * config_.encoder_cpr);
+  // The shadow count is an int32 on the board: it wraps, as the firmware's does.
+  const auto shadow = static_cast<std::int32_t>(
+      static_cast<std::uint32_t>(static_cast<std::int64_t>(counts) & 0xFFFFFFFF));
+  const std::int32_t cpr = std::max<std::int32_t>(config_.encoder_cpr, 1);
+  return {shadow, ((shadow % cpr) + cpr) % cpr};
+}
+
+double OdriveEmulator::board_current_a(const EmulatedAxis& a) const {
+  // Mechanical power of the board's two motors over the bus voltage, plus the board's own.
+  const std::size_t index = static_cast<std::size_t>(&a - axes_.data());
+  auto power_w = [](const EmulatedAxis& b) {
+    return std::abs(b.torque_nm * b.vel_rev_s * 2.0 * std::numbers::pi);
+  };
+  const std::size_t partner = board_partner(index);
+  const double total_w = power_w(a) + (partner != index ? power_w(axes_[partner]) : 0.0);
+  return config_.idle_bus_current_a + total_w / std::max(config_.bus_voltage_v, 1.0);
+}
+
+// The reads whose ids 0.6 gave to other messages.
+void OdriveEmulator::reply_0_5(EmulatedAxis& a, std::uint8_t cmd_id, CanBus& out) {
+  switch (cmd_id) {
+    case cs::cmd::get_encoder_error:
+      send(out, {a.node_id, cs::EncoderError{0}});  // the encoder model never fails
+      return;
+    case cs::cmd::get_sensorless_error:
+      send(out, {a.node_id, cs::SensorlessError{0}});
+      return;
+    case cs::cmd::get_sensorless_estimates:
+      // No sensorless estimator runs with an encoder; report what the encoder sees.
+      send(out, {a.node_id, cs::SensorlessEstimates{static_cast<float>(a.pos_rev),
+                                                    static_cast<float>(a.vel_rev_s)}});
+      return;
+    case cs::cmd::get_controller_error:
+      send(out, {a.node_id, cs::ControllerError{0}});  // no overspeed or spin-out model
+      return;
     default:
       return;  // reads this emulator does not model stay unanswered, as unknown ones do
   }
@@ -285,8 +328,11 @@ void OdriveEmulator::integrate(EmulatedAxis& a, double dt) {
   }
   a.pos_rev += a.vel_rev_s * dt;
   const double accel_rad_s2 = (a.vel_rev_s - prev_vel) / dt * 2.0 * std::numbers::pi;
-  const double iq = config_.rotor_inertia_kg_m2 * accel_rad_s2 / config_.torque_constant_nm_a;
-  a.iq_a = a.state == cs::axis_state::closed_loop_control ? clamp_abs(iq, a.current_limit_a) : 0.0;
+  const bool armed = a.state == cs::axis_state::closed_loop_control;
+  const double torque_nm = config_.rotor_inertia_kg_m2 * accel_rad_s2 + a.input_torque_nm;
+  const double limit_nm = a.current_limit_a * config_.torque_constant_nm_a;
+  a.torque_nm = armed ? clamp_abs(torque_nm, limit_nm) : 0.0;
+  a.iq_a = a.torque_nm / config_.torque_constant_nm_a;
 }
 
 void OdriveEmulator::advance_to(Nanoseconds now, CanBus& out) {

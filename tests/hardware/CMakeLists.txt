@@ -3,6 +3,7 @@
 # pseudo-terminal with the emulator in a thread, on the real clock.
 wheg_test(hardware_tests
   SOURCES bus_test.cpp cansimple_test.cpp cansimple_spec_test.cpp slcan_test.cpp emulator_test.cpp
+          emulator_wire_test.cpp
           hardware_backend_test.cpp
   DEPS wheg::hardware Threads::Threads
   LABELS unit)

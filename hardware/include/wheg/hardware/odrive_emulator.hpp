@@ -34,7 +34,9 @@ struct EmulatorConfig {
   double motor_time_constant_s = 0.01;         // position tracking lag of the motor
   double vel_limit_rev_s = 40.0;               // until Set_Limits says otherwise
   double current_limit_a = 30.0;
-  double torque_constant_nm_a = 0.03;
+  double torque_constant_nm_a = 0.03;  // Iq = torque / this
+  std::int32_t encoder_cpr = 8192;     // counts per turn (Get_Encoder_Count)
+  double idle_bus_current_a = 0.05;    // a board's own draw
   double rotor_inertia_kg_m2 = 1e-4;
   double bus_voltage_v = 24.0;
   bool calibrated = true;  // false: closed loop needs FULL_CALIBRATION_SEQUENCE first
@@ -58,7 +60,8 @@ struct EmulatedAxis {
   double setpoint_vel_rev_s = 0.0;
   double pos_rev = 0.0;
   double vel_rev_s = 0.0;
-  double iq_a = 0.0;
+  double torque_nm = 0.0;  // the motor's torque setpoint (inertia * acceleration + commanded)
+  double iq_a = 0.0;       // torque_nm / torque constant, within the current limit
   double vel_limit_rev_s = 0.0;
   double current_limit_a = 0.0;
   Nanoseconds state_since{0};  // when the present state began
@@ -140,6 +143,9 @@ class OdriveEmulator {
   void send_heartbeat(EmulatedAxis& a, Nanoseconds now, CanBus& out);
   void send_estimate(EmulatedAxis& a, CanBus& out);
   void reply(EmulatedAxis& a, std::uint8_t cmd_id, Nanoseconds now, CanBus& out);
+  void reply_0_5(EmulatedAxis& a, std::uint8_t cmd_id, CanBus& out);
+  cansimple::EncoderCount encoder_count(const EmulatedAxis& a) const;
+  double board_current_a(const EmulatedAxis& a) const;
   std::size_t board_partner(std::size_t index) const;
 
   EmulatorConfig config_;

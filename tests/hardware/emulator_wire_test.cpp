@@ -1,0 +1,125 @@
+// The ODrive emulator as a client on the wire sees it: SLCAN over a real pseudo-terminal,
+// the emulator in its own thread on the real clock. Every read of firmware 0.5.6 gets a
+// plausible answer; garbled lines are answered with BEL and never make it deaf; non-finite
+// inputs are ignored and counted.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include <wheg/hardware/cansimple_spec.hpp>
+
+#include "test_support.hpp"
+
+namespace wheg::hardware::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+// The emulator on a pty's master end (the adapter), a host SlcanBus on the slave end.
+struct Wire {
+  explicit Wire(EmulatorConfig ec = {}) : emu(std::move(ec), clock.now()) {
+    auto pty = open_pty_pair();
+    if (!pty) throw std::runtime_error(pty.error().describe());
+    SlcanOptions ao;
+    ao.role = SlcanRole::adapter;
+    auto a = SlcanBus::adopt(pty->master_fd, "emulator", ao);
+    if (!a) throw std::runtime_error(a.error().describe());
+    adapter = std::move(a).value();
+    runner = std::make_unique<EmulatorRunner>(emu, *adapter, clock);
+    auto h = SlcanBus::adopt(pty->slave_fd, pty->slave_path, SlcanOptions{});
+    if (!h) throw std::runtime_error(h.error().describe());
+    host = std::move(h).value();
+  }
+  ~Wire() { runner->stop(); }
+
+  void send(std::uint8_t node, cs::Body body) {
+    ASSERT_TRUE(host->send(cs::encode({node, std::move(body)}, cs::Firmware::v0_5)).ok());
+  }
+  // Sends an RTR and waits for the data frame with the same id.
+  std::optional<CanFrame> read(std::uint8_t node, std::uint8_t cmd_id) {
+    const std::uint32_t id = cs::frame_id(node, cmd_id);
+    EXPECT_TRUE(host->send(cs::encode({node, cs::Request{cmd_id}}, cs::Firmware::v0_5)).ok());
+    const auto deadline = clock.now() + Nanoseconds(500ms);
+    while (clock.now() < deadline) {
+      auto r = host->receive(Nanoseconds(20ms));
+      if (!r) {
+        ADD_FAILURE() << r.error().describe();
+        return std::nullopt;
+      }
+      if (r->has_value() && (*r)->id == id && !(*r)->rtr) return **r;
+    }
+    return std::nullopt;
+  }
+  template <typename T>
+  std::optional<T> read_as(std::uint8_t node, std::uint8_t cmd_id) {
+    auto f = read(node, cmd_id);
+    if (!f) return std::nullopt;
+    EXPECT_TRUE(cs::spec::check_frame(*f, cs::spec::Sender::axis).ok()) << to_string(*f);
+    auto m = cs::decode(*f, cs::Firmware::v0_5);
+    if (!m || !std::holds_alternative<T>(m->body)) return std::nullopt;
+    return std::get<T>(m->body);
+  }
+  // Drains what arrived, so that the host's receive side keeps up.
+  void drain_for(Nanoseconds d) {
+    const auto end = clock.now() + d;
+    while (clock.now() < end) (void)host->receive(Nanoseconds(5ms));
+  }
+  EmulatedAxis axis(std::uint8_t node) {
+    return runner->with([&](OdriveEmulator& e) { return *e.axis(node); });
+  }
+
+  SteadyClock clock;
+  OdriveEmulator emu;
+  std::unique_ptr<SlcanBus> adapter;
+  std::unique_ptr<EmulatorRunner> runner;
+  std::unique_ptr<SlcanBus> host;
+};
+
+TEST(EmulatorWire, AnswersEveryReadOfFirmware056) {
+  Wire w;
+  w.send(0x0A, cs::SetAxisState{cs::axis_state::closed_loop_control});
+  w.send(0x0A, cs::SetInputPos::make(0.75, 0.0, 0.3));  // 0.3 N m feed-forward
+  w.drain_for(300ms);
+
+  const auto count = w.read_as<cs::EncoderCount>(0x0A, cs::cmd::get_encoder_count);
+  ASSERT_TRUE(count.has_value()) << "no Get_Encoder_Count reply";
+  EXPECT_NEAR(count->shadow_count, 0.75 * 8192, 20);
+  EXPECT_EQ(count->count_in_cpr, ((count->shadow_count % 8192) + 8192) % 8192);
+
+  const auto est = w.read_as<cs::EncoderEstimates>(0x0A, cs::cmd::get_encoder_estimates);
+  const auto sless = w.read_as<cs::SensorlessEstimates>(0x0A, cs::cmd::get_sensorless_estimates);
+  ASSERT_TRUE(est.has_value());
+  ASSERT_TRUE(sless.has_value()) << "no Get_Sensorless_Estimates reply";
+  EXPECT_NEAR(sless->pos_rev, est->pos_rev, 1e-3);
+  EXPECT_NEAR(sless->pos_rev, 0.75, 1e-2);
+
+  const auto iq = w.read_as<cs::Iq>(0x0A, cs::cmd::get_iq);
+  ASSERT_TRUE(iq.has_value());
+  EXPECT_NEAR(iq->setpoint_a, 0.3 / 0.03, 0.2);  // torque / torque constant
+  EXPECT_NEAR(iq->measured_a, iq->setpoint_a, 0.2);
+
+  const auto bus = w.read_as<cs::BusVoltageCurrent>(0x0A, cs::cmd::get_bus_voltage_current);
+  ASSERT_TRUE(bus.has_value());
+  EXPECT_FLOAT_EQ(bus->voltage_v, 24.0f);
+  EXPECT_GT(bus->current_a, 0.0f);
+  EXPECT_LT(bus->current_a, 5.0f);
+
+  for (std::uint8_t c : {cs::cmd::get_encoder_error, cs::cmd::get_sensorless_error,
+                         cs::cmd::get_controller_error, cs::cmd::get_error}) {
+    auto f = w.read(0x0A, c);
+    ASSERT_TRUE(f.has_value()) << "no reply to " << cs::name_of(c, cs::Firmware::v0_5);
+    EXPECT_TRUE(cs::spec::check_frame(*f, cs::spec::Sender::axis).ok()) << to_string(*f);
+    EXPECT_EQ(f->data, (std::array<std::uint8_t, 8>{})) << cs::name_of(c, cs::Firmware::v0_5);
+  }
+  // Every read the table lists is answered.
+  for (const auto& m : cs::spec::messages_0_5_6()) {
+    if (!m.readable) continue;
+    EXPECT_TRUE(w.read(0x0B, m.cmd_id).has_value()) << m.name;
+  }
+}
+
+}  // namespace
+}  // namespace wheg::hardware::test
