@@ -235,6 +235,8 @@ int cmd_odrive_emu(CommandContext& ctx) {
   bool bus_reported = false;
   bool world_reported = false;
   double next_status_s = 1.0;
+  std::uint64_t bad_input_reported = 0;
+  double next_bad_input_report_s = 0.0;
   while (!signals.wait(50)) {
     const double t_s = hw::ns_to_seconds(clock.now() - start);
     if (*duration > 0.0 && t_s >= *duration) break;
@@ -278,6 +280,15 @@ int cmd_odrive_emu(CommandContext& ctx) {
         }
       }
     });
+    // Garbled input is a rate, reported at most once a second while it goes on.
+    if (const auto st = bus.value()->stats();
+        st.bad_input != bad_input_reported && t_s >= next_bad_input_report_s) {
+      ctx.err << "odrive-emu: t=" << seconds(t_s) << " s: " << st.bad_input
+              << " bad input lines so far (" << st.bad_lines_last_100
+              << " of the last 100 lines), each answered with BEL and dropped\n";
+      bad_input_reported = st.bad_input;
+      next_bad_input_report_s = t_s + 1.0;
+    }
     if (!bus_reported) {
       if (auto e = bus.value()->error()) {
         ctx.err << "wheg odrive-emu: " << e->describe() << " (the motors keep their state)\n";

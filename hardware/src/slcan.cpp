@@ -500,7 +500,11 @@ void SlcanBus::count_line(bool bad) {
     window_bits_[word] &= ~bit;
   }
   window_pos_ = (window_pos_ + 1) % kWindow;
-  if (window_bad_ > options_.max_bad_lines) {
+  {
+    std::lock_guard lock(mutex_);
+    stats_.bad_lines_last_100 = window_bad_;
+  }
+  if (options_.role == SlcanRole::host && window_bad_ > options_.max_bad_lines) {
     fail(Error{"garbled input: " + std::to_string(window_bad_) +
                    " bad lines among the last 100 (last: \"" + last_bad_ +
                    "\"); wrong device or line speed?",

@@ -4,7 +4,10 @@
 // inputs are ignored and counted.
 
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -119,6 +122,90 @@ TEST(EmulatorWire, AnswersEveryReadOfFirmware056) {
     if (!m.readable) continue;
     EXPECT_TRUE(w.read(0x0B, m.cmd_id).has_value()) << m.name;
   }
+}
+
+// The emulator on a pty's master end, the test writing and reading raw bytes on the slave
+// end: what a client sends, byte for byte.
+struct RawWire {
+  RawWire() : emu(EmulatorConfig{}, clock.now()) {
+    auto pty = open_pty_pair();
+    if (!pty) throw std::runtime_error(pty.error().describe());
+    SlcanOptions ao;
+    ao.role = SlcanRole::adapter;
+    auto a = SlcanBus::adopt(pty->master_fd, "emulator", ao);
+    if (!a) throw std::runtime_error(a.error().describe());
+    adapter = std::move(a).value();
+    fd = pty->slave_fd;
+    runner = std::make_unique<EmulatorRunner>(emu, *adapter, clock);
+  }
+  ~RawWire() {
+    runner->stop();
+    ::close(fd);
+  }
+  void write(std::string_view bytes) {
+    ASSERT_EQ(::write(fd, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+  }
+  // Reads for `d`, returning everything that arrived.
+  std::string read_for(Nanoseconds d) {
+    std::string got;
+    const auto end = clock.now() + d;
+    while (clock.now() < end) {
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 5) <= 0) continue;
+      char buf[4096];
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n > 0) got.append(buf, static_cast<std::size_t>(n));
+    }
+    return got;
+  }
+  EmulatedAxis axis(std::uint8_t node) {
+    return runner->with([&](OdriveEmulator& e) { return *e.axis(node); });
+  }
+
+  SteadyClock clock;
+  OdriveEmulator emu;
+  std::unique_ptr<SlcanBus> adapter;
+  std::unique_ptr<EmulatorRunner> runner;
+  int fd = -1;
+};
+
+std::string slcan_line(std::uint8_t node, cs::Body body) {
+  return slcan::encode(cs::encode({node, std::move(body)}, cs::Firmware::v0_5));
+}
+
+TEST(EmulatorWire, AnswersBadLinesWithBelAndStillObeys) {
+  RawWire w;
+  w.write("O\r");
+  w.write(slcan_line(0x0A, cs::SetAxisState{cs::axis_state::closed_loop_control}));
+  (void)w.read_for(50ms);
+  ASSERT_EQ(w.axis(0x0A).state, cs::axis_state::closed_loop_control);
+
+  // 20 malformed lines of every kind: short, bad hex, too long, control bytes, unknown.
+  const std::string bad[] = {"t1",
+                             "t14G8",
+                             "t14A9000000000000000000",
+                             "T1234",
+                             std::string(60, 'x'),
+                             "t14\x01"
+                             "8",
+                             "\x80\x81",
+                             "#$%",
+                             "r14",
+                             "t147800"};
+  std::string burst;
+  for (int i = 0; i < 20; ++i) burst += bad[i % std::size(bad)] + "\r";
+  w.write(burst);
+  const std::string reply = w.read_for(100ms);
+  EXPECT_GE(std::count(reply.begin(), reply.end(), '\a'), 20) << "a BEL for every bad line";
+
+  w.write(slcan_line(0x0A, cs::SetAxisState{cs::axis_state::idle}));
+  (void)w.read_for(50ms);
+  EXPECT_EQ(w.axis(0x0A).state, cs::axis_state::idle) << "deaf after garbage";
+  EXPECT_FALSE(w.adapter->error().has_value());
+  const BusStats st = w.adapter->stats();
+  EXPECT_GE(st.bad_input, 20u);
+  EXPECT_GE(st.bad_lines_last_100, 18u);  // the rate: most of the last lines were bad
+  EXPECT_LE(st.bad_lines_last_100, 100u);
 }
 
 }  // namespace

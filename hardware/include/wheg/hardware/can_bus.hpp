@@ -20,9 +20,10 @@ namespace wheg::hardware {
 struct BusStats {
   std::uint64_t frames_sent = 0;
   std::uint64_t frames_received = 0;
-  std::uint64_t send_failures = 0;  // frames refused (transmit buffer full, adapter error)
-  std::uint64_t rx_overruns = 0;    // frames lost because the receiver did not keep up
-  std::uint64_t bad_input = 0;      // malformed SLCAN lines, adapter error replies
+  std::uint64_t send_failures = 0;       // frames refused (transmit buffer full, adapter error)
+  std::uint64_t rx_overruns = 0;         // frames lost because the receiver did not keep up
+  std::uint64_t bad_input = 0;           // malformed SLCAN lines, adapter error replies
+  std::uint32_t bad_lines_last_100 = 0;  // SLCAN: the rate, bad among the last 100 lines
 };
 
 class CanBus {

@@ -78,8 +78,11 @@ struct SlcanOptions {
   SlcanRole role = SlcanRole::host;
   std::uint32_t bitrate_bps = 1'000'000;
   Nanoseconds open_timeout = Nanoseconds(500'000'000);
-  // Error budget: more than this many malformed lines or BEL replies among the last 100
-  // lines fails the bus (a wrong line speed, a wrong device, electrical noise on a UART).
+  // Error budget (host role): more than this many malformed lines or BEL replies among the
+  // last 100 lines fails the bus (a wrong line speed, a wrong device, electrical noise on a
+  // UART), which the backend turns into a fault. The adapter role (the emulator) never fails
+  // on garbage: it answers each bad line with BEL, drops it, resynchronises at the next CR,
+  // and reports the rate in stats().bad_lines_last_100, as a Lawicel adapter does.
   std::uint32_t max_bad_lines = 8;
   std::size_t tx_buffer_bytes = 8192;  // bytes queued when the tty is not being read
 };
