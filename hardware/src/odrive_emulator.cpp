@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <numbers>
 
 #include <wheg/hardware/odrive_emulator.hpp>
@@ -267,18 +268,11 @@ void OdriveEmulator::handle(const CanFrame& frame, Nanoseconds now, CanBus& out)
   } else if (const auto* cm = std::get_if<cs::SetControllerMode>(&m.body)) {
     a.control_mode = cm->control_mode;
     a.input_mode = cm->input_mode;
-  } else if (const auto* p = std::get_if<cs::SetInputPos>(&m.body)) {
-    a.input_pos_rev = p->pos_rev;
-    a.input_vel_rev_s = p->vel_ff_rev_s();
-    a.input_torque_nm = p->torque_ff_nm();
-  } else if (const auto* v = std::get_if<cs::SetInputVel>(&m.body)) {
-    a.input_vel_rev_s = v->vel_rev_s;
-    a.input_torque_nm = v->torque_ff_nm;
-  } else if (const auto* t = std::get_if<cs::SetInputTorque>(&m.body)) {
-    a.input_torque_nm = t->torque_nm;
-  } else if (const auto* l = std::get_if<cs::SetLimits>(&m.body)) {
-    a.vel_limit_rev_s = std::abs(l->vel_limit_rev_s);
-    a.current_limit_a = std::abs(l->current_limit_a);
+  } else if (std::holds_alternative<cs::SetInputPos>(m.body) ||
+             std::holds_alternative<cs::SetInputVel>(m.body) ||
+             std::holds_alternative<cs::SetInputTorque>(m.body) ||
+             std::holds_alternative<cs::SetLimits>(m.body)) {
+    apply_input(a, m.body);
   } else if (std::holds_alternative<cs::ClearErrors>(m.body)) {
     // 0.5.x clears the whole board (odrv.clear_errors()).
     a.error = 0;
@@ -296,6 +290,37 @@ void OdriveEmulator::handle(const CanFrame& frame, Nanoseconds now, CanBus& out)
       b.first_error_heartbeat.reset();
     }
   }
+}
+
+void OdriveEmulator::apply_input(EmulatedAxis& a, const cs::Body& body) {
+  auto finite = [&](std::initializer_list<double> xs) {
+    const bool ok = std::all_of(xs.begin(), xs.end(), [](double x) { return std::isfinite(x); });
+    if (!ok) ++a.non_finite_inputs;  // dropped whole: a NaN never reaches the controller
+    return ok;
+  };
+  if (const auto* p = std::get_if<cs::SetInputPos>(&body)) {
+    if (!finite({p->pos_rev})) return;
+    a.input_pos_rev = p->pos_rev;
+    a.input_vel_rev_s = p->vel_ff_rev_s();
+    a.input_torque_nm = p->torque_ff_nm();
+  } else if (const auto* v = std::get_if<cs::SetInputVel>(&body)) {
+    if (!finite({v->vel_rev_s, v->torque_ff_nm})) return;
+    a.input_vel_rev_s = v->vel_rev_s;
+    a.input_torque_nm = v->torque_ff_nm;
+  } else if (const auto* t = std::get_if<cs::SetInputTorque>(&body)) {
+    if (!finite({t->torque_nm})) return;
+    a.input_torque_nm = t->torque_nm;
+  } else if (const auto* l = std::get_if<cs::SetLimits>(&body)) {
+    if (!finite({l->vel_limit_rev_s, l->current_limit_a})) return;
+    a.vel_limit_rev_s = std::abs(l->vel_limit_rev_s);
+    a.current_limit_a = std::abs(l->current_limit_a);
+  }
+}
+
+std::uint64_t OdriveEmulator::non_finite_inputs() const {
+  std::uint64_t n = 0;
+  for (const auto& a : axes_) n += a.non_finite_inputs;
+  return n;
 }
 
 void OdriveEmulator::integrate(EmulatedAxis& a, double dt) {
@@ -335,6 +360,19 @@ void OdriveEmulator::integrate(EmulatedAxis& a, double dt) {
   a.iq_a = a.torque_nm / config_.torque_constant_nm_a;
 }
 
+// An encoder never reads NaN: should the model or the plant produce one, the axis stays
+// where it was, at rest.
+void OdriveEmulator::keep_estimates_finite() {
+  for (std::size_t i = 0; i < axes_.size() && i < previous_.size(); ++i) {
+    EmulatedAxis& a = axes_[i];
+    if (std::isfinite(a.pos_rev) && std::isfinite(a.vel_rev_s)) continue;
+    a.pos_rev = previous_[i].first;
+    a.vel_rev_s = 0.0;
+    a.setpoint_pos_rev = std::isfinite(a.setpoint_pos_rev) ? a.setpoint_pos_rev : a.pos_rev;
+    a.setpoint_vel_rev_s = std::isfinite(a.setpoint_vel_rev_s) ? a.setpoint_vel_rev_s : 0.0;
+  }
+}
+
 void OdriveEmulator::advance_to(Nanoseconds now, CanBus& out) {
   const Nanoseconds step = seconds_to_ns(config_.step_s);
   const Nanoseconds hb = seconds_to_ns(config_.heartbeat_period_s);
@@ -345,8 +383,11 @@ void OdriveEmulator::advance_to(Nanoseconds now, CanBus& out) {
     const Nanoseconds t = std::min(sim_t_ + step, now);
     const double dt = ns_to_seconds(t - sim_t_);
     sim_t_ = t;
+    previous_.clear();
+    for (const auto& a : axes_) previous_.push_back({a.pos_rev, a.vel_rev_s});
     for (auto& a : axes_) integrate(a, dt);
     if (plant_ != nullptr) plant_->step(axes_, dt);
+    keep_estimates_finite();
     for (auto& a : axes_) {
       if ((a.state == cs::axis_state::full_calibration_sequence ||
            a.state == cs::axis_state::motor_calibration ||

@@ -124,6 +124,45 @@ TEST(EmulatorWire, AnswersEveryReadOfFirmware056) {
   }
 }
 
+TEST(EmulatorWire, IgnoresNonFiniteInputsAndItsEstimatesStayFinite) {
+  Wire w;
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  w.send(0x0C, cs::SetAxisState{cs::axis_state::closed_loop_control});
+  w.send(0x0C, cs::SetInputPos::make(0.25, 0.0, 0.0));
+  w.drain_for(200ms);
+  w.send(0x0C, cs::SetInputPos{kNaN, 0, 0});
+  w.send(0x0C, cs::SetInputPos{kInf, 0, 0});
+  w.send(0x0C, cs::SetControllerMode{cs::control_mode::velocity, cs::input_mode::passthrough});
+  w.send(0x0C, cs::SetInputVel{kNaN, 0.0f});
+  w.send(0x0C, cs::SetControllerMode{cs::control_mode::torque, cs::input_mode::passthrough});
+  w.send(0x0C, cs::SetInputTorque{kNaN});
+  w.send(0x0C, cs::SetControllerMode{cs::control_mode::position, cs::input_mode::passthrough});
+  w.drain_for(200ms);
+
+  const auto est = w.read_as<cs::EncoderEstimates>(0x0C, cs::cmd::get_encoder_estimates);
+  ASSERT_TRUE(est.has_value());
+  EXPECT_TRUE(std::isfinite(est->pos_rev) && std::isfinite(est->vel_rev_s));
+  EXPECT_NEAR(est->pos_rev, 0.25, 1e-2) << "holds the last finite setpoint";
+  const auto iq = w.read_as<cs::Iq>(0x0C, cs::cmd::get_iq);
+  ASSERT_TRUE(iq.has_value());
+  EXPECT_TRUE(std::isfinite(iq->setpoint_a));
+  const EmulatedAxis a = w.axis(0x0C);
+  EXPECT_EQ(a.state, cs::axis_state::closed_loop_control);
+  EXPECT_EQ(a.non_finite_inputs, 4u);
+  EXPECT_TRUE(std::isfinite(a.input_pos_rev) && std::isfinite(a.input_vel_rev_s) &&
+              std::isfinite(a.input_torque_nm));
+  EXPECT_EQ(w.runner->with([](OdriveEmulator& e) { return e.non_finite_inputs(); }), 4u);
+
+  // And after Clear_Errors and IDLE, still finite.
+  w.send(0x0C, cs::ClearErrors{});
+  w.send(0x0C, cs::SetAxisState{cs::axis_state::idle});
+  w.drain_for(100ms);
+  const auto after = w.read_as<cs::EncoderEstimates>(0x0C, cs::cmd::get_encoder_estimates);
+  ASSERT_TRUE(after.has_value());
+  EXPECT_TRUE(std::isfinite(after->pos_rev) && std::isfinite(after->vel_rev_s));
+}
+
 // The emulator on a pty's master end, the test writing and reading raw bytes on the slave
 // end: what a client sends, byte for byte.
 struct RawWire {

@@ -15,6 +15,7 @@
 #include <optional>
 #include <span>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <wheg/hardware/can_bus.hpp>
@@ -74,6 +75,7 @@ struct EmulatedAxis {
   bool drop_heartbeats = false;
   std::uint32_t heartbeats_to_drop = 0;  // the next n heartbeats are not sent
   bool drop_estimates = false;
+  std::uint64_t non_finite_inputs = 0;  // NaN/inf setpoints and limits, ignored
   std::uint64_t heartbeats_sent = 0;
   std::uint64_t estimates_sent = 0;
 };
@@ -133,12 +135,17 @@ class OdriveEmulator {
   std::uint64_t frames_sent() const { return frames_sent_; }
   std::uint64_t commands_received() const { return commands_; }
   std::uint64_t decode_errors() const { return decode_errors_; }
+  // Set_Input_Pos/Vel/Torque and Set_Limits with a NaN or infinite value, over all axes:
+  // ignored (the axis keeps its last setpoint), as firmware does.
+  std::uint64_t non_finite_inputs() const;
 
  private:
   EmulatedAxis* find(std::uint8_t node_id);
   void set_state(EmulatedAxis& a, std::uint8_t state, Nanoseconds now);
   void disarm(EmulatedAxis& a, std::uint32_t error, Nanoseconds now);
   void integrate(EmulatedAxis& a, double dt_s);
+  void apply_input(EmulatedAxis& a, const cansimple::Body& body);
+  void keep_estimates_finite();
   void send(CanBus& out, const cansimple::Message& m);
   void send_heartbeat(EmulatedAxis& a, Nanoseconds now, CanBus& out);
   void send_estimate(EmulatedAxis& a, CanBus& out);
@@ -153,6 +160,7 @@ class OdriveEmulator {
   Nanoseconds sim_t_{0};
   bool silent_ = false;
   AxisPlant* plant_ = nullptr;
+  std::vector<std::pair<double, double>> previous_;  // pos, vel before the motor step
   std::vector<ReceivedCommand> log_;
   std::uint64_t frames_sent_ = 0;
   std::uint64_t commands_ = 0;
