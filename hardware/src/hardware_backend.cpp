@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -191,8 +192,14 @@ Status HardwareBackend::fail_activation(Error error) {
 
 template <typename Done>
 bool HardwareBackend::wait_for(Nanoseconds deadline, Done&& done, Status& status) {
+  return wait_for(deadline, done, status, [] {});
+}
+
+template <typename Done, typename Feed>
+bool HardwareBackend::wait_for(Nanoseconds deadline, Done&& done, Status& status, Feed&& feed) {
   const Nanoseconds poll = seconds_to_ns(config_.poll_interval_s);
   for (;;) {
+    feed();
     if (auto s = drain(); !s) {
       status = s;
       return false;
@@ -207,6 +214,10 @@ bool HardwareBackend::wait_for(Nanoseconds deadline, Done&& done, Status& status
     clock_.sleep_until(std::min(now + poll, deadline));
   }
 }
+
+// How often activate() re-sends the hold targets while it waits for closed loop: well inside
+// the 100 ms bound on the gap between frames to an armed axis (and a 0.2 s watchdog).
+constexpr double kActivationFeedPeriodS = 0.02;
 
 Status HardwareBackend::activate() {
   if (fault_flag_.load()) {
@@ -305,26 +316,49 @@ Status HardwareBackend::activate() {
       !s) {
     return fail_activation(s.error());
   }
+  std::array<CanFrame, kHubCount> hold{};  // the present positions, as targets
   for (std::size_t hub = 0; hub < kHubCount; ++hub) {
-    const cs::Message m{node_ids_[hub], cs::SetInputPos::make(axes[hub].estimate.pos_rev, 0, 0)};
-    if (auto s = bus_.send(cs::encode(m, config_.firmware)); !s) {
-      return fail_activation(s.error());
-    }
+    hold[hub] =
+        cs::encode({node_ids_[hub], cs::SetInputPos::make(axes[hub].estimate.pos_rev, 0, 0)},
+                   config_.firmware);
   }
+  if (auto s = bus_.send_many(hold); !s) return fail_activation(s.error());
 
-  // 5. Closed loop, confirmed by a heartbeat of every axis sent after the request.
+  // 5. Closed loop, confirmed by a heartbeat of every axis sent after the request. While
+  // waiting, the hold targets go out every tick so that no armed axis goes without a frame
+  // (its watchdog); the first axis that refuses (an error in a heartbeat after the request)
+  // idles them all at once instead of waiting out the timeout.
   if (auto s = send_to_all(cs::SetAxisState{cs::axis_state::closed_loop_control}); !s) {
     return fail_activation(s.error());
   }
   const Nanoseconds asked = clock_.now();
+  const Nanoseconds feed_period = seconds_to_ns(kActivationFeedPeriodS);
+  Nanoseconds fed = asked;
+  const auto refused = [&](const AxisStatus& a) {
+    return a.heartbeat_at > asked && a.heartbeat.axis_error != 0;
+  };
   const auto closed = [&] {
+    if (std::any_of(axes.begin(), axes.end(), refused)) return true;  // stop waiting
     return std::all_of(axes.begin(), axes.end(), [&](const AxisStatus& a) {
       return a.heartbeat_at > asked &&
              a.heartbeat.axis_state == cs::axis_state::closed_loop_control &&
              a.heartbeat.axis_error == 0;
     });
   };
-  if (!wait_for(asked + seconds_to_ns(timeout_s), closed, status)) {
+  const auto feed = [&] {
+    if (clock_.now() - fed < feed_period) return;
+    fed = clock_.now();
+    (void)bus_.send_many(hold);  // a failed send shows as a bus error in drain()
+  };
+  const bool waited = wait_for(asked + seconds_to_ns(timeout_s), closed, status, feed);
+  for (const auto& a : axes) {
+    if (!refused(a)) continue;
+    return fail_activation(Error{a.label + ": refused CLOSED_LOOP_CONTROL (state " +
+                                     cs::axis_state_name(a.heartbeat.axis_state) + ", error " +
+                                     hex8(a.heartbeat.axis_error) + "); every axis commanded IDLE",
+                                 "hardware.activate"});
+  }
+  if (!waited) {
     if (!status) return fail_activation(status.error());
     for (const auto& a : axes) {
       const bool ok = a.heartbeat_at > asked &&

@@ -103,6 +103,10 @@ void OdriveEmulator::drop_next_heartbeats(std::uint8_t node_id, std::uint32_t co
   if (auto* a = find(node_id)) a->heartbeats_to_drop = count;
 }
 
+void OdriveEmulator::set_calibrated(std::uint8_t node_id, bool calibrated) {
+  if (auto* a = find(node_id)) a->calibrated = calibrated;
+}
+
 void OdriveEmulator::drop_estimates(std::uint8_t node_id, bool drop) {
   if (auto* a = find(node_id)) a->drop_estimates = drop;
 }

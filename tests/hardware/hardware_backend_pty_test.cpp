@@ -74,14 +74,22 @@ TEST(HardwareBackendPty, ActivatesInOrderAndStreamsTargetsAt50Hz) {
   PtyStarted s;
   ASSERT_EQ(s.rig.backend->phase(), HardwareBackend::Phase::active);
   ASSERT_EQ(run_until_fault(s.loop, 50), 50);
+  // The ticks' targets carry the ramp's rate; activation's hold targets carry none.
+  const auto ticks = [](const std::vector<ReceivedCommand>& cmds) {
+    std::vector<ReceivedCommand> out;
+    for (const auto& c : only<cs::SetInputPos>(cmds)) {
+      if (std::get<cs::SetInputPos>(c.message.body).vel_ff_mrev_s != 0) out.push_back(c);
+    }
+    return out;
+  };
   // Let the last targets cross the pty (a busy machine may hold them a while).
   for (int i = 0; i < 500; ++i) {
-    const std::size_t n = s.rig.runner->with(
-        [](OdriveEmulator& e) { return only<cs::SetInputPos>(commands_of(e, 0x11)).size(); });
-    if (n >= 51) break;
+    const std::size_t n =
+        s.rig.runner->with([&](OdriveEmulator& e) { return ticks(commands_of(e, 0x11)).size(); });
+    if (n >= 50) break;
     std::this_thread::sleep_for(1ms);
   }
-  s.rig.runner->with([](OdriveEmulator& emu) {
+  s.rig.runner->with([&](OdriveEmulator& emu) {
     EXPECT_TRUE(emu.all_in_state(cs::axis_state::closed_loop_control));
     for (std::uint8_t node = 0x0A; node <= 0x11; ++node) {
       const auto cmds = commands_of(emu, node);
@@ -92,10 +100,10 @@ TEST(HardwareBackendPty, ActivatesInOrderAndStreamsTargetsAt50Hz) {
       EXPECT_TRUE(std::holds_alternative<cs::SetInputPos>(cmds[3].message.body));
       EXPECT_EQ(std::get<cs::SetAxisState>(cmds[4].message.body).requested_state,
                 cs::axis_state::closed_loop_control);
-      const auto pos = only<cs::SetInputPos>(cmds);
-      ASSERT_EQ(pos.size(), 51u) << int(node);
+      const auto pos = ticks(cmds);
+      ASSERT_EQ(pos.size(), 50u) << int(node);
       std::vector<double> periods_s;
-      for (std::size_t k = 2; k < pos.size(); ++k) {
+      for (std::size_t k = 1; k < pos.size(); ++k) {
         periods_s.push_back(ns_to_seconds(pos[k].t - pos[k - 1].t));
       }
       // Mean and median only: a loaded machine may stall a thread now and then, and the

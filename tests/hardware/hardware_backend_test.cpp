@@ -39,6 +39,69 @@ struct Started {
   ControlLoop loop;
 };
 
+// The longest time between two frames to an axis while it is armed: from its entering
+// closed loop to its next IDLE command (or the end of the log).
+Nanoseconds longest_armed_gap(const OdriveEmulator& emu, std::uint8_t node) {
+  Nanoseconds longest{0};
+  std::optional<Nanoseconds> last;
+  for (const auto& c : commands_of(emu, node)) {
+    const auto* s = std::get_if<cs::SetAxisState>(&c.message.body);
+    if (last) {
+      longest = std::max(longest, c.t - *last);
+      last = c.t;
+    }
+    if (s && s->requested_state == cs::axis_state::closed_loop_control) last = c.t;
+    if (s && s->requested_state == cs::axis_state::idle) last.reset();
+  }
+  return longest;
+}
+
+TEST(HardwareBackend, ARefusedActivationIdlesEveryAxisAtOnceAndStarvesNone) {
+  MemRig rig;
+  rig.emu.set_calibrated(0x0D, false);  // answers closed loop with IDLE, INVALID_STATE
+  const Nanoseconds start = rig.clock.now();
+  auto s = rig.backend.activate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("0x0D"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("refused"), std::string::npos) << s.error().message;
+  const Nanoseconds took = rig.clock.now() - start;
+  EXPECT_LT(took, 400ms) << "waited out the timeout: " << ns_to_seconds(took) << " s";
+  // In 1 ms steps: the emulator stamps a frame with the time of the step that takes it.
+  for (int i = 0; i < 20; ++i) rig.clock.advance(1ms);
+  EXPECT_TRUE(rig.emu.all_in_state(cs::axis_state::idle));
+  Nanoseconds longest{0};
+  for (std::uint8_t node = 0x0A; node <= 0x11; ++node) {
+    longest = std::max(longest, longest_armed_gap(rig.emu, node));
+    EXPECT_LE(longest_armed_gap(rig.emu, node), kSafetyBound)
+        << "axis " << int(node) << " armed without a frame for "
+        << ns_to_seconds(longest_armed_gap(rig.emu, node)) << " s";
+  }
+  // The measured times, for the record (--gtest_output=xml).
+  RecordProperty("activation_to_refusal_ms", std::to_string(ns_to_seconds(took) * 1e3));
+  RecordProperty("longest_armed_gap_ms", std::to_string(ns_to_seconds(longest) * 1e3));
+}
+
+// A slow axis (its closed-loop heartbeat late) must not starve the ones already armed.
+TEST(HardwareBackend, ActivationFeedsArmedAxesWhileItWaits) {
+  MemRig rig;
+  // Once asked for closed loop, 0x0E confirms it about 0.5 s late.
+  bool delayed = false;
+  rig.clock.set_hook([&](Nanoseconds t) {
+    rig.emu.step(*rig.device, t);
+    if (delayed || only<cs::SetAxisState>(commands_of(rig.emu, 0x0E)).empty()) return;
+    rig.emu.drop_next_heartbeats(0x0E, 5);
+    delayed = true;
+  });
+  const Nanoseconds start = rig.clock.now();
+  auto s = rig.backend.activate();
+  ASSERT_TRUE(s.ok()) << s.error().describe();
+  EXPECT_TRUE(delayed);
+  EXPECT_GT(rig.clock.now() - start, 500ms) << "the slow axis did delay activation";
+  for (std::uint8_t node = 0x0A; node <= 0x11; ++node) {
+    EXPECT_LE(longest_armed_gap(rig.emu, node), kSafetyBound) << "axis " << int(node);
+  }
+}
+
 TEST(HardwareBackend, ActivatesEveryAxisInTheDocumentedOrder) {
   MemRig rig;
   ASSERT_TRUE(rig.backend.configure().ok());
@@ -60,7 +123,10 @@ TEST(HardwareBackend, ActivatesEveryAxisInTheDocumentedOrder) {
     EXPECT_TRUE(std::holds_alternative<cs::SetInputPos>(cmds[3].message.body));
     EXPECT_EQ(std::get<cs::SetAxisState>(cmds[4].message.body).requested_state,
               cs::axis_state::closed_loop_control);
-    EXPECT_EQ(cmds.size(), 5u) << "nothing else before the first tick";
+    for (std::size_t k = 5; k < cmds.size(); ++k) {
+      EXPECT_TRUE(std::holds_alternative<cs::SetInputPos>(cmds[k].message.body))
+          << "only the hold targets (every 20 ms while waiting) before the first tick";
+    }
   }
 }
 
@@ -103,8 +169,8 @@ TEST(HardwareBackend, AxisThatRefusesClosedLoopFailsActivationWithItsState) {
   auto s = rig.backend.activate();
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().message,
-            "axis 0x0A (wheel 0 outer): no heartbeat in CLOSED_LOOP_CONTROL within 1.0 s "
-            "(last: IDLE, error 0x00000001)");
+            "axis 0x0A (wheel 0 outer): refused CLOSED_LOOP_CONTROL (state IDLE, error "
+            "0x00000001); every axis commanded IDLE");
 }
 
 TEST(HardwareBackend, CalibratesFirstWhenAsked) {
@@ -131,8 +197,11 @@ TEST(HardwareBackend, SendsTargetsAt50HzInMotorTurns) {
   const auto robot = default_robot();
   for (std::uint8_t node = 0x0A; node <= 0x11; ++node) {
     const auto pos = only<cs::SetInputPos>(commands_of(s.rig.emu, node));
-    ASSERT_EQ(pos.size(), 51u) << "one at activation, one per tick";
-    for (std::size_t k = 2; k < pos.size(); ++k) {
+    // The hold targets of activation (one, then one every 20 ms while it waits), then one
+    // per tick.
+    ASSERT_GE(pos.size(), 51u);
+    ASSERT_LE(pos.size(), 51u + 6u);
+    for (std::size_t k = pos.size() - 49; k < pos.size(); ++k) {
       EXPECT_EQ(pos[k].t - pos[k - 1].t, 20ms) << int(node) << " tick " << k;
     }
   }

@@ -126,6 +126,9 @@ class HardwareBackend final : public Backend {
   Status fail_activation(Error error);
   template <typename Done>
   bool wait_for(Nanoseconds deadline, Done&& done, Status& status);
+  // As wait_for, calling feed() on every poll (it keeps armed axes' watchdogs fed).
+  template <typename Done, typename Feed>
+  bool wait_for(Nanoseconds deadline, Done&& done, Status& status, Feed&& feed);
 
   RobotDescription robot_;
   CanBus& bus_;

@@ -117,6 +117,8 @@ class OdriveEmulator {
   void drop_estimates(std::uint8_t node_id, bool drop = true);
   // Sets error bits on an axis; like the firmware, the axis disarms (IDLE) at once.
   void raise_error(std::uint8_t node_id, std::uint32_t code, Nanoseconds now);
+  // An uncalibrated axis refuses CLOSED_LOOP_CONTROL with INVALID_STATE (and goes IDLE).
+  void set_calibrated(std::uint8_t node_id, bool calibrated);
   // Transmits nothing (a board whose CAN transmitter died); still obeys what it receives.
   void set_silent(bool silent) { silent_ = silent; }
   // Installs a load (null: none); the plant must outlive its use here. Calls attach().
