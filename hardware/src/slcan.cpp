@@ -554,10 +554,17 @@ void SlcanBus::on_event(const slcan::Event& e) {
       count_line(true);
       return;
     }
-    case Kind::text:
-      if (options_.role == SlcanRole::adapter) on_adapter_command(e.line);
-      count_line(false);
+    case Kind::text: {
+      // An adapter's BEL to a command it does not know (or cannot do now) is bad input too.
+      const bool refused = options_.role == SlcanRole::adapter && !on_adapter_command(e.line);
+      if (refused) {
+        std::lock_guard lock(mutex_);
+        ++stats_.bad_input;
+      }
+      if (refused) last_bad_ = printable(e.line);
+      count_line(refused);
       return;
+    }
     case Kind::malformed: {
       {
         std::lock_guard lock(mutex_);
@@ -571,7 +578,7 @@ void SlcanBus::on_event(const slcan::Event& e) {
   }
 }
 
-void SlcanBus::on_adapter_command(std::string_view line) {
+bool SlcanBus::on_adapter_command(std::string_view line) {
   std::string_view reply = "\a";
   const bool open = channel_open_.load();
   const char c = line[0];
@@ -600,6 +607,7 @@ void SlcanBus::on_adapter_command(std::string_view line) {
   }
   std::lock_guard lock(mutex_);
   (void)write_bytes(reply);
+  return reply != "\a";
 }
 
 Expected<std::optional<CanFrame>> SlcanBus::receive(Nanoseconds timeout) {

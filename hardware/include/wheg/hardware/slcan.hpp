@@ -130,7 +130,8 @@ class SlcanBus final : public CanBus {
   // Reads what the tty has (waiting up to timeout) into the parser. False on failure.
   bool pump(Nanoseconds timeout);
   void on_event(const slcan::Event& event);
-  void on_adapter_command(std::string_view line);
+  // Answers a command line; false when the answer was BEL.
+  bool on_adapter_command(std::string_view line);
   void count_line(bool bad);
 
   int fd_ = -1;
