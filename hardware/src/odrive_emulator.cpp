@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <numbers>
 
 #include <wheg/hardware/odrive_emulator.hpp>
@@ -102,6 +103,10 @@ void OdriveEmulator::drop_next_heartbeats(std::uint8_t node_id, std::uint32_t co
   if (auto* a = find(node_id)) a->heartbeats_to_drop = count;
 }
 
+void OdriveEmulator::set_calibrated(std::uint8_t node_id, bool calibrated) {
+  if (auto* a = find(node_id)) a->calibrated = calibrated;
+}
+
 void OdriveEmulator::drop_estimates(std::uint8_t node_id, bool drop) {
   if (auto* a = find(node_id)) a->drop_estimates = drop;
 }
@@ -161,13 +166,56 @@ void OdriveEmulator::reply(EmulatedAxis& a, std::uint8_t cmd_id, Nanoseconds now
     case cs::cmd::get_iq:
       send(out, {a.node_id, cs::Iq{static_cast<float>(a.iq_a), static_cast<float>(a.iq_a)}});
       return;
-    case cs::cmd::get_bus_voltage_current: {
-      double current_a = 0.0;
-      for (const auto& b : axes_) current_a += std::abs(b.iq_a) * 0.1;
+    case cs::cmd::get_bus_voltage_current:
       send(out, {a.node_id, cs::BusVoltageCurrent{static_cast<float>(config_.bus_voltage_v),
-                                                  static_cast<float>(current_a)}});
+                                                  static_cast<float>(board_current_a(a))}});
       return;
-    }
+    case cs::cmd::get_encoder_count:
+      send(out, {a.node_id, encoder_count(a)});
+      return;
+    default:
+      if (config_.firmware == cs::Firmware::v0_5) reply_0_5(a, cmd_id, out);
+      return;
+  }
+}
+
+cs::EncoderCount OdriveEmulator::encoder_count(const EmulatedAxis& a) const {
+  const double counts = std::round(a.pos_rev * config_.encoder_cpr);
+  // The shadow count is an int32 on the board: it wraps, as the firmware's does.
+  const auto shadow = static_cast<std::int32_t>(
+      static_cast<std::uint32_t>(static_cast<std::int64_t>(counts) & 0xFFFFFFFF));
+  const std::int32_t cpr = std::max<std::int32_t>(config_.encoder_cpr, 1);
+  return {shadow, ((shadow % cpr) + cpr) % cpr};
+}
+
+double OdriveEmulator::board_current_a(const EmulatedAxis& a) const {
+  // Mechanical power of the board's two motors over the bus voltage, plus the board's own.
+  const std::size_t index = static_cast<std::size_t>(&a - axes_.data());
+  auto power_w = [](const EmulatedAxis& b) {
+    return std::abs(b.torque_nm * b.vel_rev_s * 2.0 * std::numbers::pi);
+  };
+  const std::size_t partner = board_partner(index);
+  const double total_w = power_w(a) + (partner != index ? power_w(axes_[partner]) : 0.0);
+  return config_.idle_bus_current_a + total_w / std::max(config_.bus_voltage_v, 1.0);
+}
+
+// The reads whose ids 0.6 gave to other messages.
+void OdriveEmulator::reply_0_5(EmulatedAxis& a, std::uint8_t cmd_id, CanBus& out) {
+  switch (cmd_id) {
+    case cs::cmd::get_encoder_error:
+      send(out, {a.node_id, cs::EncoderError{0}});  // the encoder model never fails
+      return;
+    case cs::cmd::get_sensorless_error:
+      send(out, {a.node_id, cs::SensorlessError{0}});
+      return;
+    case cs::cmd::get_sensorless_estimates:
+      // No sensorless estimator runs with an encoder; report what the encoder sees.
+      send(out, {a.node_id, cs::SensorlessEstimates{static_cast<float>(a.pos_rev),
+                                                    static_cast<float>(a.vel_rev_s)}});
+      return;
+    case cs::cmd::get_controller_error:
+      send(out, {a.node_id, cs::ControllerError{0}});  // no overspeed or spin-out model
+      return;
     default:
       return;  // reads this emulator does not model stay unanswered, as unknown ones do
   }
@@ -188,12 +236,7 @@ void OdriveEmulator::handle(const CanFrame& frame, Nanoseconds now, CanBus& out)
 
   // Only host -> axis traffic is a command; our own kind of messages from another emulator
   // (heartbeats, estimates) are not.
-  const bool command = !std::holds_alternative<cs::Heartbeat>(m.body) &&
-                       !std::holds_alternative<cs::EncoderEstimates>(m.body) &&
-                       !std::holds_alternative<cs::Iq>(m.body) &&
-                       !std::holds_alternative<cs::BusVoltageCurrent>(m.body) &&
-                       !std::holds_alternative<cs::MotorError>(m.body) &&
-                       !std::holds_alternative<cs::ErrorStatus>(m.body);
+  const bool command = !cs::is_axis_message(m.body);
   if (!command) return;
   ++commands_;
   if (log_.size() < config_.log_capacity) log_.push_back({now, m});
@@ -229,18 +272,11 @@ void OdriveEmulator::handle(const CanFrame& frame, Nanoseconds now, CanBus& out)
   } else if (const auto* cm = std::get_if<cs::SetControllerMode>(&m.body)) {
     a.control_mode = cm->control_mode;
     a.input_mode = cm->input_mode;
-  } else if (const auto* p = std::get_if<cs::SetInputPos>(&m.body)) {
-    a.input_pos_rev = p->pos_rev;
-    a.input_vel_rev_s = p->vel_ff_rev_s();
-    a.input_torque_nm = p->torque_ff_nm();
-  } else if (const auto* v = std::get_if<cs::SetInputVel>(&m.body)) {
-    a.input_vel_rev_s = v->vel_rev_s;
-    a.input_torque_nm = v->torque_ff_nm;
-  } else if (const auto* t = std::get_if<cs::SetInputTorque>(&m.body)) {
-    a.input_torque_nm = t->torque_nm;
-  } else if (const auto* l = std::get_if<cs::SetLimits>(&m.body)) {
-    a.vel_limit_rev_s = std::abs(l->vel_limit_rev_s);
-    a.current_limit_a = std::abs(l->current_limit_a);
+  } else if (std::holds_alternative<cs::SetInputPos>(m.body) ||
+             std::holds_alternative<cs::SetInputVel>(m.body) ||
+             std::holds_alternative<cs::SetInputTorque>(m.body) ||
+             std::holds_alternative<cs::SetLimits>(m.body)) {
+    apply_input(a, m.body);
   } else if (std::holds_alternative<cs::ClearErrors>(m.body)) {
     // 0.5.x clears the whole board (odrv.clear_errors()).
     a.error = 0;
@@ -258,6 +294,37 @@ void OdriveEmulator::handle(const CanFrame& frame, Nanoseconds now, CanBus& out)
       b.first_error_heartbeat.reset();
     }
   }
+}
+
+void OdriveEmulator::apply_input(EmulatedAxis& a, const cs::Body& body) {
+  auto finite = [&](std::initializer_list<double> xs) {
+    const bool ok = std::all_of(xs.begin(), xs.end(), [](double x) { return std::isfinite(x); });
+    if (!ok) ++a.non_finite_inputs;  // dropped whole: a NaN never reaches the controller
+    return ok;
+  };
+  if (const auto* p = std::get_if<cs::SetInputPos>(&body)) {
+    if (!finite({p->pos_rev})) return;
+    a.input_pos_rev = p->pos_rev;
+    a.input_vel_rev_s = p->vel_ff_rev_s();
+    a.input_torque_nm = p->torque_ff_nm();
+  } else if (const auto* v = std::get_if<cs::SetInputVel>(&body)) {
+    if (!finite({v->vel_rev_s, v->torque_ff_nm})) return;
+    a.input_vel_rev_s = v->vel_rev_s;
+    a.input_torque_nm = v->torque_ff_nm;
+  } else if (const auto* t = std::get_if<cs::SetInputTorque>(&body)) {
+    if (!finite({t->torque_nm})) return;
+    a.input_torque_nm = t->torque_nm;
+  } else if (const auto* l = std::get_if<cs::SetLimits>(&body)) {
+    if (!finite({l->vel_limit_rev_s, l->current_limit_a})) return;
+    a.vel_limit_rev_s = std::abs(l->vel_limit_rev_s);
+    a.current_limit_a = std::abs(l->current_limit_a);
+  }
+}
+
+std::uint64_t OdriveEmulator::non_finite_inputs() const {
+  std::uint64_t n = 0;
+  for (const auto& a : axes_) n += a.non_finite_inputs;
+  return n;
 }
 
 void OdriveEmulator::integrate(EmulatedAxis& a, double dt) {
@@ -290,8 +357,24 @@ void OdriveEmulator::integrate(EmulatedAxis& a, double dt) {
   }
   a.pos_rev += a.vel_rev_s * dt;
   const double accel_rad_s2 = (a.vel_rev_s - prev_vel) / dt * 2.0 * std::numbers::pi;
-  const double iq = config_.rotor_inertia_kg_m2 * accel_rad_s2 / config_.torque_constant_nm_a;
-  a.iq_a = a.state == cs::axis_state::closed_loop_control ? clamp_abs(iq, a.current_limit_a) : 0.0;
+  const bool armed = a.state == cs::axis_state::closed_loop_control;
+  const double torque_nm = config_.rotor_inertia_kg_m2 * accel_rad_s2 + a.input_torque_nm;
+  const double limit_nm = a.current_limit_a * config_.torque_constant_nm_a;
+  a.torque_nm = armed ? clamp_abs(torque_nm, limit_nm) : 0.0;
+  a.iq_a = a.torque_nm / config_.torque_constant_nm_a;
+}
+
+// An encoder never reads NaN: should the model or the plant produce one, the axis stays
+// where it was, at rest.
+void OdriveEmulator::keep_estimates_finite() {
+  for (std::size_t i = 0; i < axes_.size() && i < previous_.size(); ++i) {
+    EmulatedAxis& a = axes_[i];
+    if (std::isfinite(a.pos_rev) && std::isfinite(a.vel_rev_s)) continue;
+    a.pos_rev = previous_[i].first;
+    a.vel_rev_s = 0.0;
+    a.setpoint_pos_rev = std::isfinite(a.setpoint_pos_rev) ? a.setpoint_pos_rev : a.pos_rev;
+    a.setpoint_vel_rev_s = std::isfinite(a.setpoint_vel_rev_s) ? a.setpoint_vel_rev_s : 0.0;
+  }
 }
 
 void OdriveEmulator::advance_to(Nanoseconds now, CanBus& out) {
@@ -304,8 +387,11 @@ void OdriveEmulator::advance_to(Nanoseconds now, CanBus& out) {
     const Nanoseconds t = std::min(sim_t_ + step, now);
     const double dt = ns_to_seconds(t - sim_t_);
     sim_t_ = t;
+    previous_.clear();
+    for (const auto& a : axes_) previous_.push_back({a.pos_rev, a.vel_rev_s});
     for (auto& a : axes_) integrate(a, dt);
     if (plant_ != nullptr) plant_->step(axes_, dt);
+    keep_estimates_finite();
     for (auto& a : axes_) {
       if ((a.state == cs::axis_state::full_calibration_sequence ||
            a.state == cs::axis_state::motor_calibration ||

@@ -15,6 +15,7 @@
 #include <optional>
 #include <span>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <wheg/hardware/can_bus.hpp>
@@ -34,7 +35,9 @@ struct EmulatorConfig {
   double motor_time_constant_s = 0.01;         // position tracking lag of the motor
   double vel_limit_rev_s = 40.0;               // until Set_Limits says otherwise
   double current_limit_a = 30.0;
-  double torque_constant_nm_a = 0.03;
+  double torque_constant_nm_a = 0.03;  // Iq = torque / this
+  std::int32_t encoder_cpr = 8192;     // counts per turn (Get_Encoder_Count)
+  double idle_bus_current_a = 0.05;    // a board's own draw
   double rotor_inertia_kg_m2 = 1e-4;
   double bus_voltage_v = 24.0;
   bool calibrated = true;  // false: closed loop needs FULL_CALIBRATION_SEQUENCE first
@@ -58,7 +61,8 @@ struct EmulatedAxis {
   double setpoint_vel_rev_s = 0.0;
   double pos_rev = 0.0;
   double vel_rev_s = 0.0;
-  double iq_a = 0.0;
+  double torque_nm = 0.0;  // the motor's torque setpoint (inertia * acceleration + commanded)
+  double iq_a = 0.0;       // torque_nm / torque constant, within the current limit
   double vel_limit_rev_s = 0.0;
   double current_limit_a = 0.0;
   Nanoseconds state_since{0};  // when the present state began
@@ -71,6 +75,7 @@ struct EmulatedAxis {
   bool drop_heartbeats = false;
   std::uint32_t heartbeats_to_drop = 0;  // the next n heartbeats are not sent
   bool drop_estimates = false;
+  std::uint64_t non_finite_inputs = 0;  // NaN/inf setpoints and limits, ignored
   std::uint64_t heartbeats_sent = 0;
   std::uint64_t estimates_sent = 0;
 };
@@ -112,6 +117,8 @@ class OdriveEmulator {
   void drop_estimates(std::uint8_t node_id, bool drop = true);
   // Sets error bits on an axis; like the firmware, the axis disarms (IDLE) at once.
   void raise_error(std::uint8_t node_id, std::uint32_t code, Nanoseconds now);
+  // An uncalibrated axis refuses CLOSED_LOOP_CONTROL with INVALID_STATE (and goes IDLE).
+  void set_calibrated(std::uint8_t node_id, bool calibrated);
   // Transmits nothing (a board whose CAN transmitter died); still obeys what it receives.
   void set_silent(bool silent) { silent_ = silent; }
   // Installs a load (null: none); the plant must outlive its use here. Calls attach().
@@ -130,16 +137,24 @@ class OdriveEmulator {
   std::uint64_t frames_sent() const { return frames_sent_; }
   std::uint64_t commands_received() const { return commands_; }
   std::uint64_t decode_errors() const { return decode_errors_; }
+  // Set_Input_Pos/Vel/Torque and Set_Limits with a NaN or infinite value, over all axes:
+  // ignored (the axis keeps its last setpoint), as firmware does.
+  std::uint64_t non_finite_inputs() const;
 
  private:
   EmulatedAxis* find(std::uint8_t node_id);
   void set_state(EmulatedAxis& a, std::uint8_t state, Nanoseconds now);
   void disarm(EmulatedAxis& a, std::uint32_t error, Nanoseconds now);
   void integrate(EmulatedAxis& a, double dt_s);
+  void apply_input(EmulatedAxis& a, const cansimple::Body& body);
+  void keep_estimates_finite();
   void send(CanBus& out, const cansimple::Message& m);
   void send_heartbeat(EmulatedAxis& a, Nanoseconds now, CanBus& out);
   void send_estimate(EmulatedAxis& a, CanBus& out);
   void reply(EmulatedAxis& a, std::uint8_t cmd_id, Nanoseconds now, CanBus& out);
+  void reply_0_5(EmulatedAxis& a, std::uint8_t cmd_id, CanBus& out);
+  cansimple::EncoderCount encoder_count(const EmulatedAxis& a) const;
+  double board_current_a(const EmulatedAxis& a) const;
   std::size_t board_partner(std::size_t index) const;
 
   EmulatorConfig config_;
@@ -147,6 +162,7 @@ class OdriveEmulator {
   Nanoseconds sim_t_{0};
   bool silent_ = false;
   AxisPlant* plant_ = nullptr;
+  std::vector<std::pair<double, double>> previous_;  // pos, vel before the motor step
   std::vector<ReceivedCommand> log_;
   std::uint64_t frames_sent_ = 0;
   std::uint64_t commands_ = 0;
