@@ -40,8 +40,10 @@ struct ProbeSpec {
 Probe probe(const RobotDescription& robot, Scene sc, const ProbeSpec& spec) {
   sc.physics.axle = spec.axle;
   if (spec.axle == AxleModel::bushing) {
-    // The carriages are light: a softer bushing keeps the explicit springs stable.
-    sc.physics.axle_stiffness_n_m = 2e4;
+    // The carriages are light: a softer bushing keeps the explicit springs stable. 1.5e4, not
+    // 2e4: since the stability limit moved to omega h = 1.3 (5837648) the world refuses more
+    // than 1.94e4 N/m for wheg5-webots at 1 ms.
+    sc.physics.axle_stiffness_n_m = 1.5e4;
     sc.physics.axle_tilt_stiffness_nm_rad = 20.0;
     sc.physics.axle_tilt_damping_nm_s_rad = 0.01;
     sc.physics.axle_damping_n_s_m = 10.0;
