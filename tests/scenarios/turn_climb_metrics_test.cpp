@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <string>
 
 #include <wheg/core/rotation.hpp>
@@ -15,7 +14,6 @@
 namespace wheg::engine {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kDt_s = 0.01;  // 100 Hz, as the runner's pose trace
 
 // A circle of radius r about (cx, cy) at yaw rate w (negative: clockwise), heading tangent.
