@@ -1,5 +1,7 @@
 #include "emu_world.hpp"
 
+#include <numbers>
+
 #include <wheg/hardware/cansimple.hpp>
 #include <wheg/robot/gearing.hpp>
 
@@ -51,6 +53,8 @@ void EmuWorld::report(std::span<hardware::EmulatedAxis> axes) const {
     auto& a = axes[static_cast<std::size_t>(axis_of_hub_[hub])];
     a.pos_rev = pos_rev[hub];
     a.vel_rev_s = vel_rev_s[hub];
+    // The world's actuator produced the torque: Get_Iq reports it.
+    if (motors_on_) a.torque_nm = backend_.axes()[hub].torque_nm();
   }
 }
 
@@ -59,10 +63,24 @@ void EmuWorld::attach(std::span<hardware::EmulatedAxis> axes) {
   report(axes);  // the encoders start where the world put the hubs
 }
 
+engine::AxisSetpoint EmuWorld::setpoint_of(const hardware::EmulatedAxis& a) {
+  namespace cm = hardware::cansimple::control_mode;
+  constexpr double kRadPerRev = 2.0 * std::numbers::pi;
+  engine::AxisSetpoint sp;
+  sp.mode = a.control_mode == cm::torque     ? engine::ControlMode::torque
+            : a.control_mode == cm::velocity ? engine::ControlMode::velocity
+                                             : engine::ControlMode::position;
+  // The world's motor angle is the emulator's motor turn in radians (gearing.hpp and
+  // Drivetrain share the direction signs), so the torque carries over as it is.
+  sp.pos_rad = kRadPerRev * a.setpoint_pos_rev;
+  sp.vel_rad_s = kRadPerRev * a.setpoint_vel_rev_s;
+  sp.torque_nm = a.setpoint_torque_nm;
+  return sp;
+}
+
 void EmuWorld::physics_step(std::span<hardware::EmulatedAxis> axes) {
   bool all_closed = true;
-  std::array<double, kHubCount> pos_rev{};
-  std::array<double, kHubCount> vel_rev_s{};
+  std::array<engine::AxisSetpoint, kHubCount> setpoints{};
   for (std::size_t hub = 0; hub < kHubCount; ++hub) {
     if (axis_of_hub_[hub] < 0) {
       all_closed = false;
@@ -70,8 +88,7 @@ void EmuWorld::physics_step(std::span<hardware::EmulatedAxis> axes) {
     }
     const auto& a = axes[static_cast<std::size_t>(axis_of_hub_[hub])];
     if (a.state != hardware::cansimple::axis_state::closed_loop_control) all_closed = false;
-    pos_rev[hub] = a.setpoint_pos_rev;
-    vel_rev_s[hub] = a.setpoint_vel_rev_s;
+    setpoints[hub] = setpoint_of(a);
   }
   if (all_closed && !motors_on_) {
     (void)backend_.activate();  // closed loop on every motor, holding the measured hubs
@@ -84,12 +101,7 @@ void EmuWorld::physics_step(std::span<hardware::EmulatedAxis> axes) {
   // by hand on the bench); from then on the world runs, idle motors and all.
   if (motors_on_) started_ = true;
   if (!started_) return;
-  if (motors_on_) {
-    HubTargets targets;
-    targets.pos_rad = kin::hubs_from_motor_turns(robot_, pos_rev);
-    targets.vel_rad_s = kin::hubs_from_motor_turns(robot_, vel_rev_s);
-    (void)backend_.write(targets);
-  }
+  if (motors_on_) (void)backend_.write_setpoints(setpoints);
   if (auto s = backend_.advance(step_s_); !s) {
     error_ = s.error();
     backend_.stop();

@@ -1,12 +1,13 @@
 #pragma once
 // `wheg odrive-emu --sim SCENE`: the emulated motors move the robot in the engine's physics
 // world, so that the hardware path (HardwareBackend over a real bus) runs end to end. Each
-// emulator motor step hands the axes' filtered position setpoints (motor turns -> hub angles
-// through the robot's gearing and direction signs, as HardwareBackend maps them) to a
-// SimBackend as HubTargets, steps the world, and reports the measured hub angles back as
-// the axes' encoder positions and rates. The world waits (the robot held at the scene's
-// start) until the host first puts every axis in closed loop. An axis that leaves closed loop idles
-// every motor of the world (the robot sags as it would).
+// emulator motor step hands every axis's control mode and its setpoints after the firmware's
+// input stage (position, velocity or torque; motor turns -> motor radians) to the world's
+// ODrive actuator model (engine::OdriveAxis: position -> velocity -> torque cascade entered at
+// the mode's stage), steps the world, and reports the measured hub angles back as the axes'
+// encoder positions and rates (and the actuator's torque as the axes' torque and Iq). The world
+// waits (the robot held at the scene's start) until the host first puts every axis in closed loop.
+// An axis that leaves closed loop idles every motor of the world (the robot sags as it would).
 
 #include <array>
 #include <memory>
@@ -44,6 +45,7 @@ class EmuWorld final : public hardware::AxisPlant {
   void map_axes(std::span<hardware::EmulatedAxis> axes);
   void report(std::span<hardware::EmulatedAxis> axes) const;
   void physics_step(std::span<hardware::EmulatedAxis> axes);
+  static engine::AxisSetpoint setpoint_of(const hardware::EmulatedAxis& a);
 
   RobotDescription robot_;
   engine::SimBackend backend_;

@@ -53,6 +53,12 @@ Status SimBackend::write(const HubTargets& targets) {
   return Status::success();
 }
 
+Status SimBackend::write_setpoints(const std::array<AxisSetpoint, kHubCount>& setpoints) {
+  if (!world_) return Error{"configure() first", "backend"};
+  for (std::size_t i = 0; i < kHubCount; ++i) axes_[i].set_setpoint(setpoints[i]);
+  return Status::success();
+}
+
 Status SimBackend::advance(double dt_s) {
   if (!world_) return Error{"configure() first", "backend"};
   const double h = world_->step_s();

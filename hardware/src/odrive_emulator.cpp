@@ -81,6 +81,7 @@ void OdriveEmulator::set_state(EmulatedAxis& a, std::uint8_t state, Nanoseconds 
     a.input_vel_rev_s = 0.0;
     a.setpoint_vel_rev_s = 0.0;
     a.input_torque_nm = 0.0;
+    a.setpoint_torque_nm = 0.0;
     a.last_feed = now;
   }
 }
@@ -270,6 +271,12 @@ void OdriveEmulator::handle(const CanFrame& frame, Nanoseconds now, CanBus& out)
         break;
     }
   } else if (const auto* cm = std::get_if<cs::SetControllerMode>(&m.body)) {
+    if (cm->control_mode == cs::control_mode::position &&
+        a.control_mode != cs::control_mode::position) {
+      // As the firmware's control_mode_updated(): position control starts where it is.
+      a.input_pos_rev = a.pos_rev;
+      a.setpoint_pos_rev = a.pos_rev;
+    }
     a.control_mode = cm->control_mode;
     a.input_mode = cm->input_mode;
   } else if (std::holds_alternative<cs::SetInputPos>(m.body) ||
@@ -327,41 +334,88 @@ std::uint64_t OdriveEmulator::non_finite_inputs() const {
   return n;
 }
 
+// ODrive's trap_traj: a trapezoid to the input position within the trajectory's velocity,
+// acceleration and deceleration limits, computed online (brake when the remaining distance
+// needs it, else accelerate toward the cruise velocity).
+void OdriveEmulator::trap_traj_input(EmulatedAxis& a, double dt) const {
+  const double err = a.input_pos_rev - a.setpoint_pos_rev;
+  const double decel = std::max(config_.trap_decel_limit_rev_s2, 1e-9);
+  const double accel = std::max(config_.trap_accel_limit_rev_s2, 1e-9);
+  const double stop_vel = std::copysign(std::sqrt(2.0 * decel * std::abs(err)), err);
+  const double wanted = clamp_abs(stop_vel, config_.trap_vel_limit_rev_s);
+  const double rate = std::abs(wanted) < std::abs(a.setpoint_vel_rev_s) ? decel : accel;
+  const double dv = std::clamp(wanted - a.setpoint_vel_rev_s, -rate * dt, rate * dt);
+  a.setpoint_vel_rev_s += dv;
+  a.setpoint_pos_rev += a.setpoint_vel_rev_s * dt;
+  if (std::abs(err) < 1e-6 && std::abs(a.setpoint_vel_rev_s) < rate * dt) {
+    a.setpoint_pos_rev = a.input_pos_rev;
+    a.setpoint_vel_rev_s = 0.0;
+  }
+}
+
+void OdriveEmulator::position_input(EmulatedAxis& a, double dt) const {
+  if (a.input_mode == cs::input_mode::pos_filter) {
+    // Critically damped second-order filter of the input, driven by the feed-forward
+    // too, so a ramp with the right vel_ff is followed without lag.
+    const double w = config_.input_filter_bandwidth_rad_s;
+    const double accel = w * w * (a.input_pos_rev - a.setpoint_pos_rev) +
+                         2.0 * w * (a.input_vel_rev_s - a.setpoint_vel_rev_s);
+    a.setpoint_vel_rev_s += accel * dt;
+    a.setpoint_pos_rev += a.setpoint_vel_rev_s * dt;
+  } else if (a.input_mode == cs::input_mode::trap_traj) {
+    trap_traj_input(a, dt);
+  } else {
+    a.setpoint_pos_rev = a.input_pos_rev;
+    a.setpoint_vel_rev_s = a.input_vel_rev_s;
+  }
+}
+
+// The firmware's input stage: from the last inputs to the controller's setpoints.
+void OdriveEmulator::input_stage(EmulatedAxis& a, double dt) const {
+  a.setpoint_torque_nm = a.input_torque_nm;
+  if (a.control_mode == cs::control_mode::position) {
+    position_input(a, dt);
+  } else if (a.control_mode == cs::control_mode::velocity) {
+    if (a.input_mode == cs::input_mode::vel_ramp) {
+      const double step = config_.vel_ramp_rate_rev_s2 * dt;
+      a.setpoint_vel_rev_s += std::clamp(a.input_vel_rev_s - a.setpoint_vel_rev_s, -step, step);
+    } else {
+      a.setpoint_vel_rev_s = a.input_vel_rev_s;
+    }
+    a.setpoint_pos_rev = a.pos_rev;  // position mode, when it comes back, starts here
+  } else {
+    a.setpoint_vel_rev_s = a.vel_rev_s;
+    a.setpoint_pos_rev = a.pos_rev;
+  }
+}
+
+// The motor with no load: tracks the position setpoint with a first-order lag, the velocity
+// setpoint at once; in torque mode the rotor's inertia takes the torque.
+double OdriveEmulator::unloaded_motor_vel_rev_s(const EmulatedAxis& a, double dt) const {
+  if (a.control_mode == cs::control_mode::position) {
+    return a.setpoint_vel_rev_s + (a.setpoint_pos_rev - a.pos_rev) / config_.motor_time_constant_s;
+  }
+  if (a.control_mode == cs::control_mode::velocity) return a.setpoint_vel_rev_s;
+  const double inertia = std::max(config_.rotor_inertia_kg_m2, 1e-9);
+  return a.vel_rev_s + a.setpoint_torque_nm / inertia / (2.0 * std::numbers::pi) * dt;
+}
+
 void OdriveEmulator::integrate(EmulatedAxis& a, double dt) {
   const double prev_vel = a.vel_rev_s;
-  if (a.state == cs::axis_state::closed_loop_control) {
-    if (a.control_mode == cs::control_mode::position) {
-      if (a.input_mode == cs::input_mode::pos_filter) {
-        // Critically damped second-order filter of the input, driven by the feed-forward
-        // too, so a ramp with the right vel_ff is followed without lag.
-        const double w = config_.input_filter_bandwidth_rad_s;
-        const double accel = w * w * (a.input_pos_rev - a.setpoint_pos_rev) +
-                             2.0 * w * (a.input_vel_rev_s - a.setpoint_vel_rev_s);
-        a.setpoint_vel_rev_s += accel * dt;
-        a.setpoint_pos_rev += a.setpoint_vel_rev_s * dt;
-      } else {
-        a.setpoint_pos_rev = a.input_pos_rev;
-        a.setpoint_vel_rev_s = a.input_vel_rev_s;
-      }
-      const double vel =
-          a.setpoint_vel_rev_s + (a.setpoint_pos_rev - a.pos_rev) / config_.motor_time_constant_s;
-      a.vel_rev_s = clamp_abs(vel, a.vel_limit_rev_s);
-    } else if (a.control_mode == cs::control_mode::velocity) {
-      a.setpoint_vel_rev_s = a.input_vel_rev_s;
-      a.vel_rev_s = clamp_abs(a.input_vel_rev_s, a.vel_limit_rev_s);
-    } else {
-      a.vel_rev_s *= std::exp(-dt / 0.05);  // torque mode: no load model; coasts
-    }
+  const bool armed = a.state == cs::axis_state::closed_loop_control;
+  if (armed) {
+    input_stage(a, dt);
+    a.vel_rev_s = clamp_abs(unloaded_motor_vel_rev_s(a, dt), a.vel_limit_rev_s);
   } else {
     a.vel_rev_s *= std::exp(-dt / 0.05);  // disarmed: coasting to a stop
   }
   a.pos_rev += a.vel_rev_s * dt;
   const double accel_rad_s2 = (a.vel_rev_s - prev_vel) / dt * 2.0 * std::numbers::pi;
-  const bool armed = a.state == cs::axis_state::closed_loop_control;
-  const double torque_nm = config_.rotor_inertia_kg_m2 * accel_rad_s2 + a.input_torque_nm;
+  const double torque_nm = a.control_mode == cs::control_mode::torque
+                               ? a.setpoint_torque_nm
+                               : config_.rotor_inertia_kg_m2 * accel_rad_s2 + a.input_torque_nm;
   const double limit_nm = a.current_limit_a * config_.torque_constant_nm_a;
   a.torque_nm = armed ? clamp_abs(torque_nm, limit_nm) : 0.0;
-  a.iq_a = a.torque_nm / config_.torque_constant_nm_a;
 }
 
 // An encoder never reads NaN: should the model or the plant produce one, the axis stays
@@ -392,6 +446,7 @@ void OdriveEmulator::advance_to(Nanoseconds now, CanBus& out) {
     for (auto& a : axes_) integrate(a, dt);
     if (plant_ != nullptr) plant_->step(axes_, dt);
     keep_estimates_finite();
+    for (auto& a : axes_) a.iq_a = a.torque_nm / config_.torque_constant_nm_a;
     for (auto& a : axes_) {
       if ((a.state == cs::axis_state::full_calibration_sequence ||
            a.state == cs::axis_state::motor_calibration ||

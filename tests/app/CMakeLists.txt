@@ -9,3 +9,12 @@ if(TARGET wheg AND TARGET net_test_support)
   target_compile_definitions(app_serve_odrive_tests PRIVATE WHEG_BINARY="$<TARGET_FILE:wheg>")
   add_dependencies(app_serve_odrive_tests wheg)
 endif()
+
+# The emulator's axes driving the physics world of `odrive-emu --sim` in every control mode.
+if(TARGET wheg AND TARGET engine AND TARGET hardware)
+  wheg_test(app_emu_world_tests
+    SOURCES emu_world_test.cpp "${PROJECT_SOURCE_DIR}/app/emu_world.cpp"
+    DEPS wheg::hardware wheg::engine
+    LABELS unit)
+  target_include_directories(app_emu_world_tests PRIVATE "${PROJECT_SOURCE_DIR}/app")
+endif()

@@ -32,6 +32,9 @@ class SimBackend final : public Backend {
   Status activate() override;
   Status read(RobotState& state) override;
   Status write(const HubTargets& targets) override;
+  // Any control mode per axis, motor side, indexed as the hubs (what an ODrive firmware model
+  // such as `wheg odrive-emu --sim` hands over after its input stage).
+  Status write_setpoints(const std::array<AxisSetpoint, kHubCount>& setpoints);
   // dt_s must be a whole number of physics steps.
   Status advance(double dt_s) override;
   void stop() noexcept override;

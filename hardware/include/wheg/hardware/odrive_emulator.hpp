@@ -2,7 +2,10 @@
 // Four ODrive boards (eight axes) as seen from the CAN bus, for tests and for running the
 // hardware path with no hardware: per-axis state machine (IDLE, calibration, closed loop),
 // cyclic heartbeats and encoder estimates, RTR reads, errors, the CAN watchdog, and a
-// first-order motor that tracks Set_Input_Pos through the pos_filter and the velocity limit.
+// firmware's input stage for every control mode (position, velocity, torque) and input mode
+// the codec knows (passthrough, vel_ramp, pos_filter, trap_traj), and an unloaded motor that
+// follows the setpoints (first order in position and velocity mode, the rotor's inertia in
+// torque mode) within the velocity limit.
 // Fault injection: drop an axis's heartbeats or estimates, raise an axis error, go silent.
 //
 // The emulator is driven by time passed in (no clock of its own): step(bus, now) takes what
@@ -33,7 +36,11 @@ struct EmulatorConfig {
   double step_s = 0.001;                       // motor model step
   double input_filter_bandwidth_rad_s = 30.0;  // pos_filter: critically damped, this bandwidth
   double motor_time_constant_s = 0.01;         // position tracking lag of the motor
-  double vel_limit_rev_s = 40.0;               // until Set_Limits says otherwise
+  double vel_ramp_rate_rev_s2 = 1.0;           // vel_ramp input mode (firmware default)
+  double trap_vel_limit_rev_s = 2.0;           // trap_traj input mode (firmware defaults)
+  double trap_accel_limit_rev_s2 = 0.5;
+  double trap_decel_limit_rev_s2 = 0.5;
+  double vel_limit_rev_s = 40.0;  // until Set_Limits says otherwise
   double current_limit_a = 30.0;
   double torque_constant_nm_a = 0.03;  // Iq = torque / this
   std::int32_t encoder_cpr = 8192;     // counts per turn (Get_Encoder_Count)
@@ -57,8 +64,11 @@ struct EmulatedAxis {
   double input_pos_rev = 0.0;
   double input_vel_rev_s = 0.0;
   double input_torque_nm = 0.0;
-  double setpoint_pos_rev = 0.0;  // after the input filter
+  // The controller's setpoints after the input stage (filter, ramp, trajectory): what the
+  // motor model, or a plant's actuator model, is driven by in the axis's control mode.
+  double setpoint_pos_rev = 0.0;
   double setpoint_vel_rev_s = 0.0;
+  double setpoint_torque_nm = 0.0;
   double pos_rev = 0.0;
   double vel_rev_s = 0.0;
   double torque_nm = 0.0;  // the motor's torque setpoint (inertia * acceleration + commanded)
@@ -82,8 +92,8 @@ struct EmulatedAxis {
 
 // What the motors move, when it is more than their own rotor: without a plant the first-order
 // motor model is the whole story; with one (the robot in a physics world, app/emu_world.cpp)
-// the plant sees every motor step's setpoints and states and overwrites the measured motion
-// (pos_rev, vel_rev_s), which the encoder estimates then report.
+// the plant sees every motor step's control modes, setpoints and states and overwrites the
+// measured motion (pos_rev, vel_rev_s), which the encoder estimates then report.
 class AxisPlant {
  public:
   virtual ~AxisPlant() = default;
@@ -146,6 +156,10 @@ class OdriveEmulator {
   void set_state(EmulatedAxis& a, std::uint8_t state, Nanoseconds now);
   void disarm(EmulatedAxis& a, std::uint32_t error, Nanoseconds now);
   void integrate(EmulatedAxis& a, double dt_s);
+  void input_stage(EmulatedAxis& a, double dt_s) const;
+  void position_input(EmulatedAxis& a, double dt_s) const;
+  void trap_traj_input(EmulatedAxis& a, double dt_s) const;
+  double unloaded_motor_vel_rev_s(const EmulatedAxis& a, double dt_s) const;
   void apply_input(EmulatedAxis& a, const cansimple::Body& body);
   void keep_estimates_finite();
   void send(CanBus& out, const cansimple::Message& m);
