@@ -38,12 +38,14 @@ constexpr const char* kUsage =
     "                  [--allow-origin URL]...\n"
     "  sim (default):  [--scene FILE|NAME] [--fidelity articulated|reduced] [--rate X]\n"
     "  odrive:         --can slcan:PATH|socketcan:IFACE [--firmware 0.5|0.6] [--rt PRIO]\n"
+    "                  [--heartbeat-timeout S]\n"
     "Steps the simulated robot and serves the telemetry page and the websocket API\n"
     "(docs/api.md) on one port. Defaults: the compiled-in robot on flat ground with the\n"
     "kuramoto CPG, 127.0.0.1:8080, real time (--rate 1; 0 runs as fast as possible).\n"
     "--backend odrive drives the real robot's eight ODrive axes over CAN instead, at 50 Hz\n"
     "(docs/hardware.md): any fault idles every axis; `sim reset` clears it and re-activates;\n"
-    "scenes, obstacles and recordings are not available; --rt PRIO runs the loop SCHED_FIFO.\n"
+    "scenes, obstacles and recordings are not available; --rt PRIO runs the loop SCHED_FIFO;\n"
+    "--heartbeat-timeout S (default 0.3, 0.15..5) is how long an axis may go unheard.\n"
     "A token guards the API and the recordings: a random one is made at start and printed\n"
     "in the page's URL, unless --token-file PATH (mode 600), the WHEG_TOKEN environment\n"
     "variable or --token T (visible to other local users in /proc) gives one. --no-token\n"
@@ -226,7 +228,8 @@ int serve_until_signal(CommandContext& ctx, Running running, net::ServerConfig s
 }
 
 int serve_odrive(CommandContext& ctx, Common common, const std::string& can_text,
-                 const std::string& firmware_text, int rt_priority, const sigset_t& stop_signals) {
+                 const std::string& firmware_text, int rt_priority, double heartbeat_timeout_s,
+                 const sigset_t& stop_signals) {
   auto spec = hw::parse_bus_spec(can_text);
   if (!spec) return report_bad_input(ctx, "serve", Error{spec.error().describe(), "--can"});
   if (spec->create_pty) {
@@ -248,6 +251,7 @@ int serve_odrive(CommandContext& ctx, Common common, const std::string& can_text
   config.session.seed = common.seed;
   config.session.initial_command.h_m = 0.10;
   config.hardware.firmware = *fw;
+  config.hardware.heartbeat_timeout_s = heartbeat_timeout_s;
   config.realtime_priority = rt_priority;
   ControllerCatalog catalog = make_catalog(common.registry, config.robot);
   auto session =
@@ -288,6 +292,12 @@ int cmd_serve(CommandContext& ctx) {
   const bool rate_given = args.present("rate");
   auto rate = args.number_or("rate", 1.0, Range::closed(0.0, 1000.0));
   auto rt = args.integer_or("rt", 0, 0, 99);
+  const bool heartbeat_timeout_given = args.present("heartbeat-timeout");
+  const hw::HardwareConfig hardware_defaults;
+  auto heartbeat_timeout = args.number_or(
+      "heartbeat-timeout", hardware_defaults.heartbeat_timeout_s,
+      Range::closed(hw::min_heartbeat_timeout_s(hardware_defaults.heartbeat_period_s),
+                    hw::kMaxHeartbeatTimeoutS));
   const bool odrive = backend == "odrive";
   auto token = choose_token(args, std::getenv("WHEG_TOKEN"), odrive, server_config.bind_address);
   auto lease = args.number_or("lease", 5.0, Range::closed(0.5, 600.0));
@@ -301,6 +311,7 @@ int cmd_serve(CommandContext& ctx) {
   if (!port) return report_bad_input(ctx, "serve", port.error());
   if (!rate) return report_bad_input(ctx, "serve", rate.error());
   if (!rt) return report_bad_input(ctx, "serve", rt.error());
+  if (!heartbeat_timeout) return report_bad_input(ctx, "serve", heartbeat_timeout.error());
   if (!lease) return report_bad_input(ctx, "serve", lease.error());
   if (!token) return report_bad_input(ctx, "serve", token.error());
   server_config.token = token->token;
@@ -320,7 +331,8 @@ int cmd_serve(CommandContext& ctx) {
       {odrive && rate_given, "--rate"},
       {!odrive && can_text.has_value(), "--can"},
       {!odrive && firmware_text.has_value(), "--firmware"},
-      {!odrive && *rt != 0, "--rt"}};
+      {!odrive && *rt != 0, "--rt"},
+      {!odrive && heartbeat_timeout_given, "--heartbeat-timeout"}};
   for (const auto& [bad, flag] : misplaced) {
     if (bad) {
       return report_bad_input(
@@ -357,7 +369,7 @@ int cmd_serve(CommandContext& ctx) {
     Common common{std::move(robot).value(),          controller,    std::move(params).value(),
                   static_cast<std::uint64_t>(*seed), server_config, registry};
     return serve_odrive(ctx, std::move(common), *can_text, firmware_text.value_or("0.5"), *rt,
-                        stop_signals);
+                        *heartbeat_timeout, stop_signals);
   }
 
   const std::string scene_name = scene_spec.value_or("flat");

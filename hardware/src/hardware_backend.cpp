@@ -145,8 +145,15 @@ Status HardwareBackend::configure() {
   auto axes = AxisSet::from_robot(robot_);
   if (!axes) return axes.error();
   axes_ = std::move(axes).value();
-  if (!(config_.heartbeat_period_s > 0.0) || config_.heartbeat_missed_limit < 1) {
-    return Error{"heartbeat period must be > 0 and the missed limit >= 1", "hardware.heartbeat"};
+  if (!(config_.heartbeat_period_s > 0.0)) {
+    return Error{"must be > 0", "hardware.heartbeat_period_s"};
+  }
+  if (!(config_.heartbeat_timeout_s >= min_heartbeat_timeout_s(config_.heartbeat_period_s)) ||
+      !(config_.heartbeat_timeout_s <= kMaxHeartbeatTimeoutS)) {
+    return Error{"must be from " +
+                     seconds_text(kMinHeartbeatPeriods * config_.heartbeat_period_s, 2) +
+                     " (1.5 heartbeat periods) to " + seconds_text(kMaxHeartbeatTimeoutS, 1),
+                 "hardware.heartbeat_timeout_s"};
   }
   if (!(config_.activate_timeout_s > 0.0) || !(config_.poll_interval_s > 0.0)) {
     return Error{"timeouts must be > 0", "hardware.activate_timeout_s"};
@@ -393,15 +400,13 @@ Status HardwareBackend::check_safety(Nanoseconds now) {
   if (auto e = bus_.error()) return trip(FaultKind::bus_error, "", e->describe());
   if (phase_ != Phase::active) return {};
 
-  const Nanoseconds hb_limit =
-      seconds_to_ns(config_.heartbeat_period_s * config_.heartbeat_missed_limit);
+  const Nanoseconds hb_limit = seconds_to_ns(config_.heartbeat_timeout_s);
   const Nanoseconds est_limit = seconds_to_ns(config_.estimate_timeout_s);
   for (const auto& a : axes_.axes()) {
     const Nanoseconds hb_age = now - a.heartbeat_at;
     if (hb_age > hb_limit) {
       return trip(FaultKind::heartbeat_lost, a.label,
                   "no heartbeat for " + seconds_text(ns_to_seconds(hb_age), 2) + " (limit " +
-                      std::to_string(config_.heartbeat_missed_limit) + " periods, " +
                       seconds_text(ns_to_seconds(hb_limit), 2) + ")");
     }
     if (a.heartbeat.axis_error != 0) {

@@ -291,12 +291,49 @@ TEST(HardwareBackendSafety, MissingHeartbeatsForThreePeriodsStopEverything) {
   ASSERT_TRUE(fault.has_value());
   EXPECT_EQ(fault->kind, FaultKind::heartbeat_lost);
   EXPECT_EQ(fault->axis, "axis 0x0C (wheel 1 outer)");
-  EXPECT_NE(fault->message.find("(limit 3 periods, 0.30 s)"), std::string::npos) << fault->message;
+  EXPECT_NE(fault->message.find("(limit 0.30 s)"), std::string::npos) << fault->message;
   const Nanoseconds event = s.rig.emu.axis(0x0C)->last_heartbeat_sent + 300ms;
   EXPECT_GT(event, dropped);
   expect_all_idle_within(s.rig, event, kSafetyBound);
   ASSERT_TRUE(s.loop.fault().has_value());
   EXPECT_NE(s.loop.fault()->message.find("heartbeat_lost"), std::string::npos);
+}
+
+// The window is a setting (serve --heartbeat-timeout): a shorter one detects the loss
+// sooner, and every axis is IDLE within the safety bound of the detection.
+TEST(HardwareBackendSafety, AShorterHeartbeatTimeoutDetectsTheLossSooner) {
+  auto detect = [](double timeout_s) {
+    HardwareConfig hc;
+    hc.heartbeat_timeout_s = timeout_s;
+    Started s({}, hc);
+    EXPECT_EQ(run_until_fault(s.loop, 25), 25);
+    s.rig.emu.drop_heartbeats(0x0C);
+    EXPECT_LT(run_until_fault(s.loop, 100), 100);
+    const auto fault = s.rig.backend.fault();
+    EXPECT_TRUE(fault.has_value() && fault->kind == FaultKind::heartbeat_lost);
+    const Nanoseconds detected = s.rig.clock.now();
+    const Nanoseconds last = s.rig.emu.axis(0x0C)->last_heartbeat_sent;
+    expect_all_idle_within(s.rig, detected - 1ms, kSafetyBound);
+    return ns_to_seconds(detected - last);
+  };
+  const double fast_s = detect(0.15);
+  const double slow_s = detect(0.3);
+  RecordProperty("heartbeat_loss_detected_0_15_ms", std::to_string(fast_s * 1e3));
+  RecordProperty("heartbeat_loss_detected_0_30_ms", std::to_string(slow_s * 1e3));
+  EXPECT_GT(fast_s, 0.15);
+  EXPECT_LE(fast_s, 0.15 + 0.025);  // the next 20 ms tick, and the stagger of the 1 ms steps
+  EXPECT_GT(slow_s, 0.3);
+  EXPECT_LE(slow_s, 0.3 + 0.025);
+  EXPECT_LT(fast_s, slow_s - 0.1);
+}
+
+TEST(HardwareBackendSafety, AHeartbeatTimeoutShorterThanOneAndAHalfPeriodsIsRefused) {
+  HardwareConfig hc;
+  hc.heartbeat_timeout_s = 0.12;
+  MemRig rig({}, hc);
+  const auto s = rig.backend.configure();
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().field, "hardware.heartbeat_timeout_s");
 }
 
 TEST(HardwareBackendSafety, TwoMissedHeartbeatsAreTolerated) {

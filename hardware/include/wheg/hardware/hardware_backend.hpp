@@ -12,7 +12,7 @@
 //   advance():  sleeps until the next tick deadline of the clock.
 //   stop():     Set_Axis_State(IDLE) to every axis; safe any time, idempotent.
 //
-// Safety: a heartbeat missing for heartbeat_missed_limit periods, an axis error or an axis
+// Safety: a heartbeat missing for longer than heartbeat_timeout_s, an axis error or an axis
 // that left closed loop, encoder estimates that stop, a bus error, a non-finite target, and
 // an emergency_stop() call each send IDLE to every axis at once and latch a fault naming
 // the event. A latched fault makes read/write/advance fail and activate() refuse until
@@ -35,10 +35,20 @@
 
 namespace wheg::hardware {
 
+inline constexpr double kMinHeartbeatPeriods = 1.5;
+inline constexpr double kMaxHeartbeatTimeoutS = 5.0;
+// The shortest heartbeat_timeout_s for a heartbeat period (a nanosecond under 1.5 periods, so
+// that 0.15 s passes with 0.1 s in floating point).
+constexpr double min_heartbeat_timeout_s(double heartbeat_period_s) {
+  return kMinHeartbeatPeriods * heartbeat_period_s - 1e-9;
+}
+
 struct HardwareConfig {
   cansimple::Firmware firmware = cansimple::Firmware::v0_5;
-  double heartbeat_period_s = 0.1;   // the boards' heartbeat_rate_ms (0.5.4 default 100 ms)
-  int heartbeat_missed_limit = 3;    // fault after this many periods without a heartbeat
+  double heartbeat_period_s = 0.1;  // the boards' heartbeat_rate_ms (0.5.4 default 100 ms)
+  // Fault when an axis's heartbeat is older than this (default three periods); at least one
+  // period and a half (kMinHeartbeatPeriods) so that no axis trips between two heartbeats.
+  double heartbeat_timeout_s = 0.3;
   double estimate_timeout_s = 0.25;  // fault when encoder estimates stop (cyclic every 10 ms)
   double activate_timeout_s = 1.0;   // for each waiting step of activate()
   double poll_interval_s = 0.001;    // how often activate() looks at the bus while waiting
