@@ -5,7 +5,8 @@ find_package(Boost 1.74 REQUIRED)
 wheg_library(net
   SOURCES src/protocol_parse.cpp src/protocol_encode.cpp src/dispatcher.cpp
           src/static_files.cpp src/request_guard.cpp src/http_limits.cpp
-          src/slow_requests.cpp src/client_slots.cpp src/token.cpp src/server.cpp
+          src/slow_requests.cpp src/client_slots.cpp src/token.cpp src/send_queue.cpp
+          src/server.cpp
   PUBLIC_DEPS wheg::core
   DEPS Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
 

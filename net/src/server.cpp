@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <deque>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -40,6 +39,7 @@
 #include <wheg/net/http_limits.hpp>
 #include <wheg/net/protocol.hpp>
 #include <wheg/net/request_guard.hpp>
+#include <wheg/net/send_queue.hpp>
 #include <wheg/net/server.hpp>
 #include <wheg/net/slow_requests.hpp>
 #include <wheg/net/static_files.hpp>
@@ -253,7 +253,12 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   // `kind`: the client slot ClientSlots::admit gave `id`, released when the client leaves.
   WsConnection(beast::tcp_stream&& stream, Shared& shared, std::uint64_t id, AddressSlot slot,
                SlotKind kind)
-      : ws_(std::move(stream)), shared_(shared), id_(id), slot_(std::move(slot)), kind_(kind) {
+      : ws_(std::move(stream)),
+        shared_(shared),
+        id_(id),
+        slot_(std::move(slot)),
+        kind_(kind),
+        queue_(SendQueueLimits{shared.config.max_queue_frames, shared.config.max_queue_bytes}) {
     ++shared_.open_connections;
   }
 
@@ -463,7 +468,7 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     const auto now = Clock::now();
     check_reserve(now);
     if (closing_) return;
-    if (writing_ && now - write_started_ > shared_.config.write_stall_timeout) {
+    if (queue_.writing() && now - write_started_ > shared_.config.write_stall_timeout) {
       ++shared_.counters.slow_disconnects;
       drop("not reading: no write progress for " +
            std::to_string(shared_.config.write_stall_timeout.count()) + " ms");
@@ -496,48 +501,36 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   // slot: 0..2 for telemetry (a waiting frame of the same slot is replaced), -1 otherwise.
   void enqueue(Text text, int slot) {
     if (dead_ || closing_ || !text) return;
-    if (slot >= 0) {
-      const auto first = queue_.begin() + (writing_ ? 1 : 0);
-      const auto waiting =
-          std::find_if(first, queue_.end(), [&](const Out& o) { return o.slot == slot; });
-      if (waiting != queue_.end()) {
-        queued_bytes_ = queued_bytes_ - waiting->text->size() + text->size();
-        waiting->text = std::move(text);
+    switch (queue_.push(std::move(text), slot < 0 ? SendQueue::kNoSlot : slot)) {
+      case SendQueue::Push::replaced:
         ++shared_.counters.telemetry_dropped;
         return;
-      }
+      case SendQueue::Push::over_limit:
+        ++shared_.counters.slow_disconnects;
+        drop("send queue over its limit");
+        return;
+      case SendQueue::Push::appended:
+        break;
     }
-    queued_bytes_ += text->size();
-    queue_.push_back(Out{std::move(text), slot});
-    if (queue_.size() > shared_.config.max_queue_frames ||
-        queued_bytes_ > shared_.config.max_queue_bytes) {
-      ++shared_.counters.slow_disconnects;
-      drop("send queue over its limit");
-      return;
-    }
-    if (!writing_) do_write();
+    if (!queue_.writing()) do_write();
   }
 
   void do_write() {
-    writing_ = true;
     write_started_ = Clock::now();
     ws_.text(true);
     ws_.async_write(
-        asio::buffer(*queue_.front().text),
+        asio::buffer(queue_.begin_write()),
         [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_write(ec); });
   }
 
   void on_write(beast::error_code ec) {
-    writing_ = false;
     if (ec) {
+      queue_.abandon_write();
       drop("write failed: " + ec.message());
       return;
     }
     ++shared_.counters.frames_out;
-    if (!queue_.empty()) {
-      queued_bytes_ -= queue_.front().text->size();
-      queue_.pop_front();
-    }
+    queue_.end_write();
     if (dead_) return;
     if (closing_) {
       send_close();
@@ -551,15 +544,12 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     closing_ = true;
     close_reason_ = std::move(reason);
     // Keep only the frame being written; a close frame follows it.
-    while (queue_.size() > (writing_ ? 1u : 0u)) {
-      queued_bytes_ -= queue_.back().text->size();
-      queue_.pop_back();
-    }
+    queue_.keep_in_flight_only();
     if (!accepted_) {
       drop("closing before the handshake finished");
       return;
     }
-    if (!writing_) send_close();
+    if (!queue_.writing()) send_close();
   }
 
   void send_close() {
@@ -574,7 +564,6 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     dead_ = true;
     shared_.log("client " + std::to_string(id_) + " dropped: " + reason);
     queue_.clear();
-    queued_bytes_ = 0;
     beast::error_code ignored;
     beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ignored);
     beast::get_lowest_layer(ws_).close();
@@ -589,11 +578,6 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
     shared_.dispatcher.disconnected(id_, Clock::now());
   }
 
-  struct Out {
-    Text text;
-    int slot = -1;
-  };
-
   websocket::stream<beast::tcp_stream> ws_;
   Shared& shared_;
   const std::uint64_t id_;
@@ -605,9 +589,7 @@ class WsConnection : public std::enable_shared_from_this<WsConnection> {
   beast::flat_buffer buffer_;
   bool discarding_ = false;  // reading the rest of an oversized message
 
-  std::deque<Out> queue_;
-  std::size_t queued_bytes_ = 0;
-  bool writing_ = false;
+  SendQueue queue_;
   Clock::time_point write_started_{};
 
   bool accepted_ = false;

@@ -13,7 +13,7 @@ set_source_files_properties(ws_client.cpp PROPERTIES
 
 wheg_test(net_unit_tests
   SOURCES protocol_test.cpp static_files_test.cpp session_helpers_test.cpp dispatcher_test.cpp
-          limits_test.cpp token_test.cpp client_slots_test.cpp
+          limits_test.cpp token_test.cpp client_slots_test.cpp send_queue_test.cpp
   DEPS wheg::net net_test_support nlohmann_json::nlohmann_json
   LABELS unit)
 
