@@ -1,7 +1,7 @@
 #pragma once
 // The size limits of an HTTP request and the answer to one past them (414 URI too long, 431
 // header fields too large, 413 payload too large), as pure functions tested without
-// sockets; server.cpp applies them to what Beast's parser reports.
+// sockets; http_session.cpp applies them to what Beast's parser reports.
 
 #include <cstddef>
 #include <string>

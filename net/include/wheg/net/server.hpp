@@ -1,6 +1,7 @@
 #pragma once
 // HTTP static files and the wheg.v1 websocket API on one port, in front of a Session.
-// Boost.Beast stays inside net/src/server.cpp: including this header costs nothing.
+// Boost.Beast stays inside net/src (server.cpp and the roles it glues together: listener,
+// HTTP and websocket sessions, pump): including this header costs nothing.
 //
 // Threads: `io_threads` run all sockets (one strand per connection); two worker threads run
 // the session calls that may block (scene, controller, sim, spawn, remove, record, get of
