@@ -21,22 +21,9 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// The emulator on a pty's master end (the adapter), a host SlcanBus on the slave end.
-struct Wire {
-  explicit Wire(EmulatorConfig ec = {}) : emu(std::move(ec), clock.now()) {
-    auto pty = open_pty_pair();
-    if (!pty) throw std::runtime_error(pty.error().describe());
-    SlcanOptions ao;
-    ao.role = SlcanRole::adapter;
-    auto a = SlcanBus::adopt(pty->master_fd, "emulator", ao);
-    if (!a) throw std::runtime_error(a.error().describe());
-    adapter = std::move(a).value();
-    runner = std::make_unique<EmulatorRunner>(emu, *adapter, clock);
-    auto h = SlcanBus::adopt(pty->slave_fd, pty->slave_path, SlcanOptions{});
-    if (!h) throw std::runtime_error(h.error().describe());
-    host = std::move(h).value();
-  }
-  ~Wire() { runner->stop(); }
+// The emulator and a host bus on a pty (test_support.hpp), with helpers to talk to it.
+struct Wire : test::EmulatorOnPty {
+  explicit Wire(EmulatorConfig ec = {}) : EmulatorOnPty(std::move(ec)) {}
 
   void send(std::uint8_t node, cs::Body body) {
     ASSERT_TRUE(host->send(cs::encode({node, std::move(body)}, cs::Firmware::v0_5)).ok());
@@ -73,12 +60,6 @@ struct Wire {
   EmulatedAxis axis(std::uint8_t node) {
     return runner->with([&](OdriveEmulator& e) { return *e.axis(node); });
   }
-
-  SteadyClock clock;
-  OdriveEmulator emu;
-  std::unique_ptr<SlcanBus> adapter;
-  std::unique_ptr<EmulatorRunner> runner;
-  std::unique_ptr<SlcanBus> host;
 };
 
 TEST(EmulatorWire, AnswersEveryReadOfFirmware056) {

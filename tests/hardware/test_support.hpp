@@ -133,11 +133,10 @@ struct MemRig {
   HardwareBackend backend;
 };
 
-// Backend on one end of a pseudo-terminal (SLCAN host), the emulator on the other (SLCAN
-// adapter) in its own thread; real time.
-struct PtyRig {
-  explicit PtyRig(EmulatorConfig ec = {}, HardwareConfig hc = {})
-      : emu(std::move(ec), clock.now()) {
+// The emulator on a pseudo-terminal's master end (the SLCAN adapter) in its own thread, a
+// host SlcanBus on the slave end; real time.
+struct EmulatorOnPty {
+  explicit EmulatorOnPty(EmulatorConfig ec = {}) : emu(std::move(ec), clock.now()) {
     auto pty = open_pty_pair();
     if (!pty) throw std::runtime_error(pty.error().describe());
     SlcanOptions adapter_options;
@@ -149,17 +148,29 @@ struct PtyRig {
     auto h = SlcanBus::adopt(pty->slave_fd, pty->slave_path, SlcanOptions{});
     if (!h) throw std::runtime_error(h.error().describe());
     host = std::move(h).value();
-    backend = std::make_unique<HardwareBackend>(default_robot(), *host, clock, hc);
   }
-  ~PtyRig() {
+  ~EmulatorOnPty() {
     if (runner) runner->stop();
   }
+  EmulatorOnPty(const EmulatorOnPty&) = delete;
+  EmulatorOnPty& operator=(const EmulatorOnPty&) = delete;
 
   SteadyClock clock;
   OdriveEmulator emu;
   std::unique_ptr<SlcanBus> adapter;
   std::unique_ptr<EmulatorRunner> runner;
   std::unique_ptr<SlcanBus> host;
+};
+
+// The backend on the host end of an EmulatorOnPty.
+struct PtyRig : EmulatorOnPty {
+  explicit PtyRig(EmulatorConfig ec = {}, HardwareConfig hc = {})
+      : EmulatorOnPty(std::move(ec)),
+        backend(std::make_unique<HardwareBackend>(default_robot(), *host, clock, hc)) {}
+  ~PtyRig() {
+    if (runner) runner->stop();  // before the backend goes, as the rig always did
+  }
+
   std::unique_ptr<HardwareBackend> backend;
 };
 
