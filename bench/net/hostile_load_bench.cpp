@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_figures.hpp"
 #include "child_process.hpp"
 #include "ws_client.hpp"
 
@@ -42,18 +43,7 @@ using wheg::net::testing::ConnectOptions;
 using wheg::net::testing::Json;
 using wheg::net::testing::WsClient;
 
-double from_env(const char* name, double fallback) {
-  const char* text = std::getenv(name);
-  return text ? std::atof(text) : fallback;
-}
-
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return NAN;
-  std::sort(values.begin(), values.end());
-  const auto index =
-      static_cast<std::size_t>(std::ceil(p * static_cast<double>(values.size()))) - 1;
-  return values[std::min(index, values.size() - 1)];
-}
+using wheg::bench::percentile;
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
@@ -168,7 +158,7 @@ void flood(WsClient& watcher, const std::atomic<bool>& stop, std::atomic<std::ui
 }
 
 void BM_HolderWith60WatchersFlooding(benchmark::State& state) {
-  const int n = static_cast<int>(from_env("WHEG_BENCH_N", 500));
+  const int n = static_cast<int>(wheg::bench::number_from_env("WHEG_BENCH_N", 500));
   const auto data = std::filesystem::temp_directory_path() / "wheg-hostile-bench";
   for (auto _ : state) {
     Server server = start_server(data);
@@ -320,7 +310,7 @@ void trickle_phase(benchmark::State& state, const std::string& phase, int trickl
 }
 
 void BM_256TricklingSockets(benchmark::State& state) {
-  const double seconds = from_env("WHEG_BENCH_SECONDS", 20);
+  const double seconds = wheg::bench::number_from_env("WHEG_BENCH_SECONDS", 20);
   for (auto _ : state) {
     trickle_phase(state, "quiet", 0, seconds);
     trickle_phase(state, "trickle", 256, seconds);

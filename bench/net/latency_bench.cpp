@@ -16,6 +16,7 @@
 
 #include <wheg/net/server.hpp>
 
+#include "bench_figures.hpp"
 #include "fake_session.hpp"
 #include "ws_client.hpp"
 
@@ -27,21 +28,10 @@ using Clock = std::chrono::steady_clock;
 using net::testing::Json;
 using net::testing::WsClient;
 
-double seconds_from_env(const char* name, double fallback) {
-  const char* text = std::getenv(name);
-  return text ? std::atof(text) : fallback;
-}
-
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return NAN;
-  std::sort(values.begin(), values.end());
-  const auto index =
-      static_cast<std::size_t>(std::ceil(p * static_cast<double>(values.size()))) - 1;
-  return values[std::min(index, values.size() - 1)];
-}
+using wheg::bench::percentile;
 
 void BM_DriveLatencyWith20Watchers(benchmark::State& state) {
-  const double run_s = seconds_from_env("WHEG_BENCH_SECONDS", 10.0);
+  const double run_s = wheg::bench::number_from_env("WHEG_BENCH_SECONDS", 10.0);
   std::vector<double> to_session_ms, reply_ms, applied_ms;
   std::uint64_t dropped = 0;
   double tick_rate = 0.0;
